@@ -1,0 +1,15 @@
+# The two entry points of the README. Each installs the system packages it needs first.
+.PHONY: setup render test
+
+setup:
+	./scripts/setup-debian.sh
+
+# Renders the default scene (the Cornell box) to out/cornell-box.exr and a PNG preview.
+render: setup
+	mkdir -p out
+	cargo run --release -- render scenes/cornell-box/scene.toml -o out/cornell-box.exr \
+		--png out/cornell-box.png --exposure 1 --stats out/cornell-box.json
+
+# Unit, property and whole-render tests.
+test: setup
+	cargo test --all-targets

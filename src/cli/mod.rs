@@ -1,0 +1,39 @@
+//! The `lightcuts` command line: argument definitions and the commands, each in its own file.
+//! `main.rs` only parses and maps errors to exit codes.
+
+mod compare;
+mod render;
+
+use clap::{Parser, Subcommand};
+
+pub use compare::CompareArgs;
+pub use render::RenderArgs;
+
+use crate::error::Result;
+
+/// lightcuts: a scalable many-light renderer (Walter et al., SIGGRAPH 2005).
+#[derive(Debug, Parser)]
+#[command(name = "lightcuts", version, about)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene to EXR (or PNG), or a pixel subset to a sparse pixel file.
+    Render(RenderArgs),
+    /// Compare an image with a reference: relative RMSE, mean and max relative error, and the
+    /// fraction of pixels over a threshold.
+    Compare(CompareArgs),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Render(args) => render::run(&args),
+        Command::Compare(args) => compare::run(&args),
+    }
+}

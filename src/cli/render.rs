@@ -1,0 +1,222 @@
+//! `lightcuts render SCENE -o OUT`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Args;
+
+use crate::error::{Error, Result};
+use crate::image::{check_writable, write_exr, write_png, write_sparse};
+use crate::render::{Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection, render};
+use crate::scene::{Method, Scene};
+
+/// Arguments of `lightcuts render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The scene file (TOML).
+    pub scene: PathBuf,
+    /// Output: `.exr` (linear float) or `.png` (sRGB preview); with `--pixels`, a sparse pixel
+    /// file (any name but .exr/.png).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Integrator, overriding `[render] method`.
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
+    /// Image width; alone, the height follows the scene's aspect ratio.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height; alone, the width follows the scene's aspect ratio.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Eye rays per pixel, overriding `[film] spp`.
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Rendering threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Seed, overriding `[render] seed`.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Render only N pixels drawn by the seed, written as a sparse pixel file.
+    #[arg(long, value_name = "N", conflicts_with = "crop")]
+    pub pixels: Option<usize>,
+    /// Render only the region x0 <= x < x1, y0 <= y < y1 (an EXR data window of the frame).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop)]
+    pub crop: Option<[u32; 4]>,
+    /// Write statistics as JSON here.
+    #[arg(long, value_name = "STATS.json")]
+    pub stats: Option<PathBuf>,
+    /// Also write an sRGB PNG preview here.
+    #[arg(long, value_name = "PREVIEW.png")]
+    pub png: Option<PathBuf>,
+    /// Exposure of PNG output, in stops.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_crop(s: &str) -> std::result::Result<[u32; 4], String> {
+    let v: Vec<u32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<u32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| "expected four whole numbers X0,Y0,X1,Y1".to_string())?;
+    <[u32; 4]>::try_from(v).map_err(|_| "expected four whole numbers X0,Y0,X1,Y1".to_string())
+}
+
+fn extension(p: &Path) -> String {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+/// Runs `render`.
+pub fn run(args: &RenderArgs) -> Result<()> {
+    let start = Instant::now();
+    // Every output is checked before the scene is even read, so that no render is lost to a
+    // typo in a path.
+    let out_ext = extension(&args.output);
+    if args.pixels.is_some() {
+        if out_ext == "exr" || out_ext == "png" {
+            return Err(Error::Usage(format!(
+                "--pixels writes a sparse pixel file, not an image: name it something like {}",
+                args.output.with_extension("sparse").display()
+            )));
+        }
+        if args.png.is_some() {
+            return Err(Error::Usage(
+                "--png needs an image; --pixels renders scattered pixels".into(),
+            ));
+        }
+    } else if out_ext != "exr" && out_ext != "png" {
+        return Err(Error::Usage(format!(
+            "{}: output must end in .exr or .png",
+            args.output.display()
+        )));
+    }
+    for path in std::iter::once(&args.output)
+        .chain(&args.png)
+        .chain(&args.stats)
+    {
+        check_writable(path)?;
+    }
+    if args.threads == Some(0) {
+        return Err(Error::Usage("--threads must be at least 1".into()));
+    }
+
+    let mut scene = Scene::load(&args.scene)?;
+    apply_size(&mut scene, args)?;
+    let load_seconds = start.elapsed().as_secs_f64();
+    let method = args.method.unwrap_or(scene.method);
+    let seed = args.seed.unwrap_or(scene.seed);
+    scene.seed = seed;
+    let selection = match (args.pixels, args.crop) {
+        (Some(n), _) => Selection::Subset(n),
+        (None, Some([x0, y0, x1, y1])) => Selection::Crop { x0, y0, x1, y1 },
+        (None, None) => Selection::Full,
+    };
+    // Validate the selection before the (possibly long) light conversion.
+    selection
+        .pixels(scene.film.width, scene.film.height, seed)
+        .map(drop)?;
+
+    let threads = args.threads.unwrap_or(0);
+    let prepared = Prepared::new(scene, threads)?;
+    let options = RenderOptions {
+        method,
+        seed,
+        threads,
+        selection,
+        progress: !args.quiet,
+    };
+    let output = render(&prepared, &options)?;
+
+    match &output.pixels {
+        Pixels::Image(image) => {
+            if out_ext == "png" {
+                write_png(&args.output, image, args.exposure)?;
+            } else {
+                write_exr(&args.output, image)?;
+            }
+            if let Some(png) = &args.png {
+                write_png(png, image, args.exposure)?;
+            }
+        }
+        Pixels::Samples(samples) => write_sparse(&args.output, samples)?,
+    }
+
+    let film = prepared.scene.film;
+    let c = output.counters;
+    let stats = RenderStats {
+        method: method.name().into(),
+        width: film.width,
+        height: film.height,
+        spp: film.spp,
+        pixels: match &output.pixels {
+            Pixels::Image(i) => i.pixels.len(),
+            Pixels::Samples(s) => s.pixels.len(),
+        },
+        threads: output.threads,
+        seed,
+        embree: crate::embree::EMBREE_MAJOR,
+        triangles: prepared.scene.geometry.triangles.len(),
+        lights: prepared.lights.counts(),
+        eye_rays: c.eye_rays,
+        shadow_rays: c.shadow_rays,
+        shadow_rays_per_eye_ray: c.shadow_rays as f64 / c.eye_rays.max(1) as f64,
+        shadow_rays_per_second: c.shadow_rays as f64 / output.seconds.max(1e-9),
+        seconds: Seconds {
+            load: load_seconds,
+            lights: prepared.lights_seconds,
+            bvh: prepared.bvh_seconds,
+            render: output.seconds,
+            total: start.elapsed().as_secs_f64(),
+        },
+    };
+    if let Some(path) = &args.stats {
+        let json =
+            serde_json::to_string_pretty(&stats).map_err(|e| Error::Internal(e.to_string()))?;
+        std::fs::write(path, json + "\n")
+            .map_err(|e| Error::Internal(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    if !args.quiet {
+        eprintln!(
+            "{}: {} px, {} lights, {:.1} shadow rays per eye ray, render {:.2} s, total {:.2} s",
+            args.output.display(),
+            stats.pixels,
+            prepared.lights.len(),
+            stats.shadow_rays_per_eye_ray,
+            stats.seconds.render,
+            stats.seconds.total
+        );
+    }
+    Ok(())
+}
+
+/// `--width`, `--height` and `--spp` over the scene's `[film]`.
+fn apply_size(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
+    let film = &mut scene.film;
+    let aspect = film.width as f64 / film.height as f64;
+    match (args.width, args.height) {
+        (Some(w), Some(h)) => (film.width, film.height) = (w, h),
+        (Some(w), None) => {
+            (film.width, film.height) = (w, (w as f64 / aspect).round().max(1.0) as u32)
+        }
+        (None, Some(h)) => {
+            (film.width, film.height) = ((h as f64 * aspect).round().max(1.0) as u32, h)
+        }
+        (None, None) => {}
+    }
+    if let Some(spp) = args.spp {
+        film.spp = spp;
+    }
+    if film.width == 0 || film.height == 0 || film.spp == 0 {
+        return Err(Error::Usage(
+            "--width, --height and --spp must be at least 1".into(),
+        ));
+    }
+    Ok(())
+}

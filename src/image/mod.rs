@@ -1,0 +1,109 @@
+//! Images in and out: OpenEXR (linear, 32-bit float), PNG previews (sRGB), the sparse pixel
+//! files of `--pixels`, and the comparison metrics of `lightcuts compare`.
+
+mod compare;
+mod exr_io;
+mod png_out;
+mod sparse;
+
+pub use compare::{Comparison, compare, luminance_floor};
+pub use exr_io::{read_exr, write_exr};
+pub use png_out::write_png;
+pub use sparse::{read_sparse, write_sparse};
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// A dense RGB image in linear units, rows top first, placed at (`x0`, `y0`) of a frame of
+/// `frame_width` x `frame_height` pixels (a crop of it, or all of it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Row-major pixels.
+    pub pixels: Vec<[f32; 3]>,
+    /// Column of the full frame where this image starts.
+    pub x0: usize,
+    /// Row of the full frame where this image starts.
+    pub y0: usize,
+    /// Width of the full frame.
+    pub frame_width: usize,
+    /// Height of the full frame.
+    pub frame_height: usize,
+}
+
+/// Pixels of a frame, each with its position: what `compare` compares.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PixelSamples {
+    /// Width of the full frame.
+    pub frame_width: usize,
+    /// Height of the full frame.
+    pub frame_height: usize,
+    /// (x, y, linear RGB), in increasing order of y * width + x.
+    pub pixels: Vec<(u32, u32, [f32; 3])>,
+}
+
+impl Image {
+    /// The pixels with their frame positions.
+    pub fn to_samples(&self) -> PixelSamples {
+        let pixels = (0..self.height)
+            .flat_map(|y| (0..self.width).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                (
+                    (x + self.x0) as u32,
+                    (y + self.y0) as u32,
+                    self.pixels[y * self.width + x],
+                )
+            })
+            .collect();
+        PixelSamples {
+            frame_width: self.frame_width,
+            frame_height: self.frame_height,
+            pixels,
+        }
+    }
+}
+
+/// The first four bytes of every OpenEXR file.
+const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+
+/// Reads an EXR image or a sparse pixel file (told apart by their first bytes).
+pub fn read_samples(path: &Path) -> Result<PixelSamples> {
+    let mut head = [0u8; 4];
+    let n = std::io::Read::read(
+        &mut std::fs::File::open(path)
+            .map_err(|e| Error::file(path, format!("cannot open: {e}")))?,
+        &mut head,
+    )
+    .map_err(|e| Error::file(path, format!("cannot read: {e}")))?;
+    if n == 4 && head == EXR_MAGIC {
+        Ok(read_exr(path)?.to_samples())
+    } else {
+        read_sparse(path)
+    }
+}
+
+/// Checks, before a long render, that `path` can be created: its directory exists and a file
+/// can be written there. Leaves no file behind unless one was already there.
+pub fn check_writable(path: &Path) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::file(path, "output path is a directory"));
+    }
+    let existed = path.exists();
+    match std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+    {
+        Ok(_) => {
+            if !existed {
+                let _ = std::fs::remove_file(path);
+            }
+            Ok(())
+        }
+        Err(e) => Err(Error::file(path, format!("cannot write output: {e}"))),
+    }
+}

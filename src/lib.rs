@@ -1,0 +1,21 @@
+//! lightcuts: a many-light renderer after Walter et al., "Lightcuts: a scalable approach to
+//! illumination" (SIGGRAPH 2005), with Intel Embree answering the rays.
+//!
+//! The pipeline, one module each: [`scene`] (parse and load), [`lights`] (every light as point
+//! lights), [`render`] (integrators over image tiles), [`image`] (EXR, PNG, comparison), with
+//! [`embree`] the only place that touches the ray tracer, and [`cli`] the command line.
+
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod cli;
+pub mod color;
+pub mod embree;
+pub mod error;
+pub mod image;
+pub mod lights;
+pub mod render;
+pub mod sampling;
+pub mod scene;
+
+pub use error::{Error, Result};

@@ -1,0 +1,78 @@
+//! The three point-light types of Lightcuts (Walter et al. 2005, section 3) and the set of
+//! them a scene is lit by.
+
+use glam::Vec3;
+use serde::Serialize;
+
+/// A light radiating equally in all directions. G = 1 / d^2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OmniLight {
+    /// Position, scene units.
+    pub position: Vec3,
+    /// Radiant intensity, W/sr per channel; never negative.
+    pub intensity: Vec3,
+}
+
+/// A cosine emitter: one sample of an area light, or a virtual point light.
+/// G = max(0, n . (x - p) / |x - p|) / |x - p|^2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrientedLight {
+    /// Position, scene units.
+    pub position: Vec3,
+    /// Unit normal: the direction of peak emission.
+    pub normal: Vec3,
+    /// Radiant intensity along the normal, W/sr per channel; never negative.
+    pub intensity: Vec3,
+}
+
+/// A light at infinity. G = 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DirectionalLight {
+    /// Unit direction the light travels in.
+    pub direction: Vec3,
+    /// Irradiance on a surface facing the light, W/m^2 per channel; never negative.
+    pub intensity: Vec3,
+}
+
+/// All the point lights of a scene, by type.
+#[derive(Clone, Debug, Default)]
+pub struct LightSet {
+    /// Omni lights.
+    pub omni: Vec<OmniLight>,
+    /// Oriented lights.
+    pub oriented: Vec<OrientedLight>,
+    /// Directional lights.
+    pub directional: Vec<DirectionalLight>,
+}
+
+/// How many lights of each type, as the stats report them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct LightCounts {
+    /// Omni lights.
+    pub omni: usize,
+    /// Oriented lights.
+    pub oriented: usize,
+    /// Directional lights.
+    pub directional: usize,
+}
+
+impl LightSet {
+    /// The counts by type.
+    pub fn counts(&self) -> LightCounts {
+        LightCounts {
+            omni: self.omni.len(),
+            oriented: self.oriented.len(),
+            directional: self.directional.len(),
+        }
+    }
+
+    /// The number of lights of all types.
+    pub fn len(&self) -> usize {
+        self.omni.len() + self.oriented.len() + self.directional.len()
+    }
+
+    /// Whether there are no lights at all.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}

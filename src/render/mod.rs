@@ -1,0 +1,275 @@
+//! Rendering: eye rays over the selected pixels, in parallel chunks on rayon, each hit shaded
+//! by an integrator. Every pixel's value depends only on the seed and the pixel, never on the
+//! thread that rendered it.
+
+mod brute;
+mod integrator;
+mod prepared;
+mod shading;
+mod stats;
+
+use std::io::IsTerminal;
+use std::time::Instant;
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+pub use brute::Brute;
+pub use integrator::Integrator;
+pub use prepared::Prepared;
+pub use shading::ShadingPoint;
+pub use stats::{Counters, RenderStats, Seconds};
+
+use crate::error::{Error, Result};
+use crate::image::{Image, PixelSamples};
+use crate::sampling::{Rng, Stream, radical_inverse_base2};
+use crate::scene::{Camera, Method};
+
+/// Which pixels to render.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Selection {
+    /// The whole frame.
+    Full,
+    /// The pixels with x0 <= x < x1 and y0 <= y < y1.
+    Crop {
+        /// First column.
+        x0: u32,
+        /// First row.
+        y0: u32,
+        /// One past the last column.
+        x1: u32,
+        /// One past the last row.
+        y1: u32,
+    },
+    /// This many distinct pixels drawn by the seed.
+    Subset(usize),
+}
+
+/// How to render.
+#[derive(Clone, Copy, Debug)]
+pub struct RenderOptions {
+    /// The integrator.
+    pub method: Method,
+    /// The seed.
+    pub seed: u64,
+    /// Rendering threads; 0 for one per core.
+    pub threads: usize,
+    /// The pixels.
+    pub selection: Selection,
+    /// Show a progress bar on stderr (only when it is a terminal).
+    pub progress: bool,
+}
+
+/// Rendered pixel values.
+#[derive(Clone, Debug)]
+pub enum Pixels {
+    /// The full frame or a crop of it.
+    Image(Image),
+    /// Scattered pixels (`Selection::Subset`).
+    Samples(PixelSamples),
+}
+
+/// The result of a render.
+#[derive(Clone, Debug)]
+pub struct RenderOutput {
+    /// The pixels.
+    pub pixels: Pixels,
+    /// Work done.
+    pub counters: Counters,
+    /// Seconds spent rendering.
+    pub seconds: f64,
+    /// Threads used.
+    pub threads: usize,
+}
+
+/// Pixels a parallel task renders: a few rows of a small image, or part of a row.
+const CHUNK: usize = 256;
+
+impl Selection {
+    /// The selected pixels in row-major order, or a usage error if they do not fit the frame.
+    pub fn pixels(self, width: u32, height: u32, seed: u64) -> Result<Vec<(u32, u32)>> {
+        match self {
+            Selection::Full => Ok((0..height)
+                .flat_map(|y| (0..width).map(move |x| (x, y)))
+                .collect()),
+            Selection::Crop { x0, y0, x1, y1 } => {
+                if x0 >= x1 || y0 >= y1 || x1 > width || y1 > height {
+                    return Err(Error::Usage(format!(
+                        "--crop {x0},{y0},{x1},{y1} is not a non-empty region of the {width}x{height} image"
+                    )));
+                }
+                Ok((y0..y1)
+                    .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                    .collect())
+            }
+            Selection::Subset(n) => {
+                let total = width as usize * height as usize;
+                if n == 0 || n > total {
+                    return Err(Error::Usage(format!(
+                        "--pixels {n}: the {width}x{height} image has {total} pixels"
+                    )));
+                }
+                // The n pixels of smallest keyed hash: a uniform draw without replacement that
+                // depends only on the seed and the frame size.
+                let mut keyed: Vec<(u64, u32)> = (0..total as u32)
+                    .map(|i| {
+                        (
+                            Rng::new(seed, Stream::PixelSubset, &[i as u64]).next_u64(),
+                            i,
+                        )
+                    })
+                    .collect();
+                if n < total {
+                    keyed.select_nth_unstable(n);
+                }
+                let mut chosen: Vec<u32> = keyed[..n].iter().map(|&(_, i)| i).collect();
+                chosen.sort_unstable();
+                Ok(chosen.into_iter().map(|i| (i % width, i / width)).collect())
+            }
+        }
+    }
+}
+
+/// Renders the selected pixels of `prepared` with `options`.
+pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutput> {
+    let film = prepared.scene.film;
+    let pixels = options
+        .selection
+        .pixels(film.width, film.height, options.seed)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build()
+        .map_err(|e| Error::Internal(format!("cannot start threads: {e}")))?;
+    let camera = prepared.scene.camera();
+    let integrator: Box<dyn Integrator> = match options.method {
+        Method::Brute => Box::new(Brute {
+            lights: &prepared.lights,
+            rays: &prepared.rays,
+        }),
+    };
+    let bar = progress_bar(options.progress, pixels.len());
+
+    let start = Instant::now();
+    let chunks: Vec<(Vec<[f32; 3]>, Counters)> = pool.install(|| {
+        pixels
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut counters = Counters::default();
+                let values = chunk
+                    .iter()
+                    .map(|&(x, y)| {
+                        pixel(
+                            prepared,
+                            &camera,
+                            integrator.as_ref(),
+                            options.seed,
+                            x,
+                            y,
+                            &mut counters,
+                        )
+                    })
+                    .collect();
+                bar.inc(chunk.len() as u64);
+                (values, counters)
+            })
+            .collect()
+    });
+    let seconds = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+
+    let mut counters = Counters::default();
+    let mut values = Vec::with_capacity(pixels.len());
+    for (v, c) in chunks {
+        values.extend(v);
+        counters += c;
+    }
+    let (w, h) = (film.width as usize, film.height as usize);
+    let out = match options.selection {
+        Selection::Full => Pixels::Image(Image {
+            width: w,
+            height: h,
+            pixels: values,
+            x0: 0,
+            y0: 0,
+            frame_width: w,
+            frame_height: h,
+        }),
+        Selection::Crop { x0, y0, x1, y1 } => Pixels::Image(Image {
+            width: (x1 - x0) as usize,
+            height: (y1 - y0) as usize,
+            pixels: values,
+            x0: x0 as usize,
+            y0: y0 as usize,
+            frame_width: w,
+            frame_height: h,
+        }),
+        Selection::Subset(_) => Pixels::Samples(PixelSamples {
+            frame_width: w,
+            frame_height: h,
+            pixels: pixels
+                .iter()
+                .zip(values)
+                .map(|(&(x, y), c)| (x, y, c))
+                .collect(),
+        }),
+    };
+    Ok(RenderOutput {
+        pixels: out,
+        counters,
+        seconds,
+        threads: pool.current_num_threads(),
+    })
+}
+
+/// One pixel: the box-filtered mean of `spp` eye rays, through the centre for one ray, else
+/// at jittered Hammersley points (x stratified, y the radical inverse, both randomised per
+/// pixel) so that any spp is well stratified.
+fn pixel(
+    prepared: &Prepared,
+    camera: &Camera,
+    integrator: &dyn Integrator,
+    seed: u64,
+    x: u32,
+    y: u32,
+    counters: &mut Counters,
+) -> [f32; 3] {
+    let film = prepared.scene.film;
+    let spp = film.spp;
+    let mut rng = Rng::new(
+        seed,
+        Stream::Camera,
+        &[y as u64 * film.width as u64 + x as u64],
+    );
+    let shift = rng.next_f32();
+    let mut sum = Vec3::ZERO;
+    for s in 0..spp {
+        let offset = if spp == 1 {
+            Vec2::splat(0.5)
+        } else {
+            Vec2::new(
+                (s as f32 + rng.next_f32()) / spp as f32,
+                (radical_inverse_base2(s) + shift).fract(),
+            )
+        };
+        let ray = camera.ray(Vec2::new(x as f32, y as f32) + offset);
+        counters.eye_rays += 1;
+        if let Some(hit) = prepared.rays.intersect(&ray) {
+            let sp = ShadingPoint::new(&prepared.scene, &ray, &hit);
+            sum += sp.emitted() + integrator.radiance(&sp, counters);
+        }
+    }
+    (sum / spp as f32).to_array()
+}
+
+fn progress_bar(wanted: bool, total: usize) -> indicatif::ProgressBar {
+    if !wanted || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {percent:>3}% {pos}/{len} px, {elapsed} elapsed, ETA {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}

@@ -1,0 +1,52 @@
+//! A scene made ready to render: every light as point lights, and Embree's scene built.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::embree;
+use crate::error::Result;
+use crate::lights::{LightSet, area_lights};
+use crate::scene::Scene;
+
+/// A scene with its point lights and its committed Embree scene.
+pub struct Prepared {
+    /// The loaded scene.
+    pub scene: Scene,
+    /// Every point light: the scene's own plus the converted ones.
+    pub lights: LightSet,
+    /// The ray tracer's scene.
+    pub rays: embree::Scene,
+    /// Seconds spent converting lights.
+    pub lights_seconds: f64,
+    /// Seconds spent building Embree's acceleration structure.
+    pub bvh_seconds: f64,
+}
+
+impl Prepared {
+    /// Converts the lights and builds the ray-tracing scene, with at most `threads` Embree
+    /// build threads (0: all cores).
+    pub fn new(scene: Scene, threads: usize) -> Result<Prepared> {
+        let start = Instant::now();
+        let mut lights = scene.lights.clone();
+        lights.oriented.extend(area_lights(
+            &scene.geometry,
+            &scene.materials,
+            scene.area_light_samples,
+            scene.seed,
+        ));
+        let lights_seconds = start.elapsed().as_secs_f64();
+
+        let start = Instant::now();
+        let device = Arc::new(embree::Device::new(threads)?);
+        let rays =
+            embree::Scene::new(device, &scene.geometry.positions, &scene.geometry.triangles)?;
+        let bvh_seconds = start.elapsed().as_secs_f64();
+        Ok(Prepared {
+            scene,
+            lights,
+            rays,
+            lights_seconds,
+            bvh_seconds,
+        })
+    }
+}

@@ -1,0 +1,106 @@
+//! The shading point of an eye ray's hit, and the unoccluded M * G * I of each light type
+//! there (notes section 1), with the shadow ray that decides V.
+
+use glam::Vec3;
+
+use crate::embree::{Hit, Ray, ShadowRay};
+use crate::lights::{DirectionalLight, OmniLight, OrientedLight};
+use crate::scene::{Material, Scene};
+
+/// A point being shaded.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadingPoint<'a> {
+    /// Position.
+    pub p: Vec3,
+    /// Unit geometric normal, turned to the viewer's side (surfaces are two-sided).
+    pub n: Vec3,
+    /// Unit direction toward the viewer.
+    pub wo: Vec3,
+    /// Diffuse reflectance with the texture applied.
+    pub kd: Vec3,
+    /// The material.
+    pub material: &'a Material,
+    /// Whether the viewer sees the front side of the triangle (where emitters emit).
+    pub front: bool,
+}
+
+impl<'a> ShadingPoint<'a> {
+    /// The shading point of `hit` along `ray`.
+    pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> ShadingPoint<'a> {
+        let tri = hit.prim as usize;
+        let material = &scene.materials[scene.geometry.triangle_materials[tri] as usize];
+        let p = ray.origin + ray.dir * hit.t;
+        let wo = -ray.dir;
+        let front = hit.ng.dot(wo) >= 0.0;
+        let n = if front { hit.ng } else { -hit.ng };
+        let kd = match material.kd_texture {
+            Some(t) => material.kd * scene.textures[t].sample(scene.geometry.uv(tri, hit.u, hit.v)),
+            None => material.kd,
+        };
+        ShadingPoint {
+            p,
+            n,
+            wo,
+            kd,
+            material,
+            front,
+        }
+    }
+
+    /// Radiance emitted toward the viewer.
+    pub fn emitted(&self) -> Vec3 {
+        if self.front {
+            self.material.emission
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    /// The material term M = f_r(w_i, w_o) max(0, n . w_i) for unit `wi` toward the light.
+    pub fn material_term(&self, wi: Vec3) -> Vec3 {
+        let cos = self.n.dot(wi);
+        if cos <= 0.0 {
+            return Vec3::ZERO;
+        }
+        self.material.brdf(self.kd, self.n, wi, self.wo) * cos
+    }
+
+    /// M * G * I of an omni light, and the shadow ray to it; `None` where it is exactly zero.
+    pub fn omni(&self, light: &OmniLight) -> Option<(Vec3, ShadowRay)> {
+        let d = light.position - self.p;
+        let dist2 = d.length_squared();
+        if dist2.is_nan() || dist2 <= 0.0 {
+            return None;
+        }
+        let wi = d / dist2.sqrt();
+        let value = self.material_term(wi) * light.intensity / dist2;
+        nonzero(value).then(|| (value, ShadowRay::to_point(self.p, self.n, light.position)))
+    }
+
+    /// M * G * I of an oriented light (cosine emitter), and the shadow ray to it.
+    pub fn oriented(&self, light: &OrientedLight) -> Option<(Vec3, ShadowRay)> {
+        let d = light.position - self.p;
+        let dist2 = d.length_squared();
+        if dist2.is_nan() || dist2 <= 0.0 {
+            return None;
+        }
+        let wi = d / dist2.sqrt();
+        let emitter_cos = light.normal.dot(-wi);
+        if emitter_cos <= 0.0 {
+            return None;
+        }
+        let value = self.material_term(wi) * light.intensity * (emitter_cos / dist2);
+        nonzero(value).then(|| (value, ShadowRay::to_point(self.p, self.n, light.position)))
+    }
+
+    /// M * G * I of a directional light (G = 1), and the shadow ray toward it.
+    pub fn directional(&self, light: &DirectionalLight) -> Option<(Vec3, ShadowRay)> {
+        let wi = -light.direction;
+        let value = self.material_term(wi) * light.intensity;
+        nonzero(value).then(|| (value, ShadowRay::to_direction(self.p, self.n, wi)))
+    }
+}
+
+fn nonzero(v: Vec3) -> bool {
+    v.max_element() > 0.0
+}

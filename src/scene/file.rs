@@ -1,0 +1,255 @@
+//! The scene file: TOML, parsed into plain structs, with no resource loaded yet. Unknown keys
+//! are errors. Every key is documented in `docs/scene-format.md`.
+
+use std::ops::Range;
+use std::path::Path;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::error::{Error, Result};
+
+/// A parsed scene file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// `[film]`.
+    pub film: Spanned<FilmSection>,
+    /// `[camera]`.
+    pub camera: Spanned<CameraSection>,
+    /// `[[mesh]]`, any number.
+    #[serde(default)]
+    pub mesh: Vec<Spanned<MeshSection>>,
+    /// `[[material]]`, any number.
+    #[serde(default)]
+    pub material: Vec<Spanned<MaterialSection>>,
+    /// `[[light]]`, any number.
+    #[serde(default)]
+    pub light: Vec<Spanned<LightSection>>,
+    /// `[area_lights]`.
+    #[serde(default)]
+    pub area_lights: AreaLightsSection,
+    /// `[render]`.
+    #[serde(default)]
+    pub render: RenderSection,
+}
+
+/// `[film]`: the image.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilmSection {
+    /// Pixels across.
+    pub width: u32,
+    /// Pixels down.
+    pub height: u32,
+    /// Eye rays per pixel: 1 through the pixel centre, more stratified over the pixel.
+    #[serde(default = "one")]
+    pub spp: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// `[camera]`: a pinhole camera.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSection {
+    /// Eye position.
+    pub position: [f32; 3],
+    /// A point the camera looks at.
+    pub look_at: [f32; 3],
+    /// Up direction (default +y).
+    #[serde(default = "y_up")]
+    pub up: [f32; 3],
+    /// Vertical field of view, degrees.
+    pub fov_y_deg: f32,
+}
+
+fn y_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// `[[mesh]]`: an OBJ file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSection {
+    /// Path of the OBJ file, relative to the scene file.
+    pub obj: String,
+    /// If given, every face of this mesh uses the material of this name.
+    pub material: Option<String>,
+}
+
+/// `[[material]]`: defines a material, or overrides the MTL material of the same name.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+pub enum MaterialSection {
+    /// Lambertian.
+    Diffuse {
+        /// Name faces refer to.
+        name: String,
+        /// Reflectance, each channel in [0, 1].
+        albedo: [f32; 3],
+        /// Emitted radiance (makes the faces an area light).
+        emission: Option<[f32; 3]>,
+    },
+    /// Diffuse plus an energy-normalised Phong lobe.
+    Phong {
+        /// Name faces refer to.
+        name: String,
+        /// Diffuse reflectance.
+        #[serde(default)]
+        albedo: [f32; 3],
+        /// Specular reflectance.
+        specular: [f32; 3],
+        /// Phong exponent.
+        exponent: f32,
+        /// Emitted radiance.
+        emission: Option<[f32; 3]>,
+    },
+    /// Diffuse plus an isotropic Ward lobe.
+    Ward {
+        /// Name faces refer to.
+        name: String,
+        /// Diffuse reflectance.
+        #[serde(default)]
+        albedo: [f32; 3],
+        /// Specular reflectance.
+        specular: [f32; 3],
+        /// RMS slope of the microfacets (alpha), > 0.
+        roughness: f32,
+        /// Emitted radiance.
+        emission: Option<[f32; 3]>,
+    },
+}
+
+impl MaterialSection {
+    /// The material's name.
+    pub fn name(&self) -> &str {
+        match self {
+            MaterialSection::Diffuse { name, .. }
+            | MaterialSection::Phong { name, .. }
+            | MaterialSection::Ward { name, .. } => name,
+        }
+    }
+}
+
+/// `[[light]]`: one explicit point light.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+pub enum LightSection {
+    /// Omni light radiating equally in all directions.
+    Point {
+        /// Position.
+        position: [f32; 3],
+        /// Radiant intensity, W/sr per channel.
+        intensity: [f32; 3],
+    },
+    /// A cosine emitter (like one sample of an area light).
+    Oriented {
+        /// Position.
+        position: [f32; 3],
+        /// The direction it faces.
+        normal: [f32; 3],
+        /// Radiant intensity along the normal, W/sr per channel.
+        intensity: [f32; 3],
+    },
+    /// A light at infinity.
+    Directional {
+        /// The direction the light travels.
+        direction: [f32; 3],
+        /// Irradiance on a surface facing the light, W/m^2 per channel.
+        intensity: [f32; 3],
+    },
+}
+
+/// `[area_lights]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AreaLightsSection {
+    /// Oriented point lights placed over all emissive triangles together; 0 turns them off.
+    #[serde(default = "default_area_samples")]
+    pub samples: u32,
+}
+
+fn default_area_samples() -> u32 {
+    4608
+}
+
+impl Default for AreaLightsSection {
+    fn default() -> Self {
+        AreaLightsSection {
+            samples: default_area_samples(),
+        }
+    }
+}
+
+/// `[render]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderSection {
+    /// The integrator.
+    #[serde(default)]
+    pub method: Method,
+    /// Seed of every random number of the render.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+impl Default for RenderSection {
+    fn default() -> Self {
+        RenderSection {
+            method: Method::default(),
+            seed: default_seed(),
+        }
+    }
+}
+
+/// The integrators.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Exact: every light, one shadow ray each.
+    #[default]
+    Brute,
+}
+
+impl Method {
+    /// The name used in scene files, the CLI and the stats.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Brute => "brute",
+        }
+    }
+}
+
+impl SceneFile {
+    /// Parses scene text; errors name `path` and the line and column.
+    pub fn parse(path: &Path, text: &str) -> Result<SceneFile> {
+        toml::from_str(text).map_err(|e| {
+            let message = e.message().to_string();
+            match e.span() {
+                Some(span) => spanned_error(path, text, span, message),
+                None => Error::file(path, message),
+            }
+        })
+    }
+}
+
+/// An error at the start of byte range `span` of `text`.
+pub fn spanned_error(path: &Path, text: &str, span: Range<usize>, message: String) -> Error {
+    let start = span.start.min(text.len());
+    let before = &text[..start];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Error::Input {
+        path: path.to_path_buf(),
+        line: Some(line),
+        column: Some(column),
+        message,
+    }
+}

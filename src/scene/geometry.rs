@@ -1,0 +1,45 @@
+//! All triangles of a scene in one set of arrays (the same order Embree sees them in).
+
+use glam::{Vec2, Vec3};
+
+/// The scene's triangles.
+#[derive(Clone, Debug, Default)]
+pub struct Geometry {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Texture coordinates, one per vertex.
+    pub uvs: Vec<Vec2>,
+    /// Counter-clockwise triangles (front side by the right-hand rule).
+    pub triangles: Vec<[u32; 3]>,
+    /// Each triangle's index into `Scene::materials`.
+    pub triangle_materials: Vec<u32>,
+}
+
+impl Geometry {
+    fn corners(&self, tri: usize) -> [Vec3; 3] {
+        self.triangles[tri].map(|i| self.positions[i as usize])
+    }
+
+    /// `(v1 - v0) x (v2 - v0)`: twice the area, along the front normal.
+    pub fn scaled_normal(&self, tri: usize) -> Vec3 {
+        let [a, b, c] = self.corners(tri);
+        (b - a).cross(c - a)
+    }
+
+    /// Area, scene units squared.
+    pub fn area(&self, tri: usize) -> f32 {
+        0.5 * self.scaled_normal(tri).length()
+    }
+
+    /// The point with barycentric weights `b1`, `b2` of the second and third vertex.
+    pub fn point(&self, tri: usize, b1: f32, b2: f32) -> Vec3 {
+        let [a, b, c] = self.corners(tri);
+        a * (1.0 - b1 - b2) + b * b1 + c * b2
+    }
+
+    /// The interpolated texture coordinate at barycentrics `b1`, `b2`.
+    pub fn uv(&self, tri: usize, b1: f32, b2: f32) -> Vec2 {
+        let [a, b, c] = self.triangles[tri].map(|i| self.uvs[i as usize]);
+        a * (1.0 - b1 - b2) + b * b1 + c * b2
+    }
+}

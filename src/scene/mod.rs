@@ -1,0 +1,403 @@
+//! Scenes: the file format (pure parsing), and loading it with its meshes, materials and
+//! textures into one [`Scene`].
+
+mod camera;
+mod file;
+mod geometry;
+mod material;
+mod obj;
+mod texture;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+pub use camera::Camera;
+pub use file::{Method, SceneFile};
+pub use geometry::Geometry;
+pub use material::{Lobe, Material};
+pub use texture::Texture;
+
+use crate::error::{Error, Result};
+use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
+use file::{LightSection, MaterialSection, spanned_error};
+
+/// The image to render.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Film {
+    /// Pixels across.
+    pub width: u32,
+    /// Pixels down.
+    pub height: u32,
+    /// Eye rays per pixel.
+    pub spp: u32,
+}
+
+/// Where the camera is, independent of the image size.
+#[derive(Clone, Copy, Debug)]
+pub struct View {
+    /// Eye position.
+    pub position: Vec3,
+    /// Point looked at.
+    pub look_at: Vec3,
+    /// Up direction.
+    pub up: Vec3,
+    /// Vertical field of view, degrees.
+    pub fov_y_deg: f32,
+}
+
+/// A loaded scene: everything a render needs but the lights converted from area lights and
+/// the ray-tracing acceleration structure.
+#[derive(Debug)]
+pub struct Scene {
+    /// The scene file.
+    pub path: PathBuf,
+    /// Image size and samples.
+    pub film: Film,
+    /// The camera placement.
+    pub view: View,
+    /// All triangles.
+    pub geometry: Geometry,
+    /// Materials, indexed by `Geometry::triangle_materials`.
+    pub materials: Vec<Material>,
+    /// Textures, indexed by `Material::kd_texture`.
+    pub textures: Vec<Texture>,
+    /// The `[[light]]` entries.
+    pub lights: LightSet,
+    /// `[area_lights] samples`.
+    pub area_light_samples: u32,
+    /// `[render] method`.
+    pub method: Method,
+    /// `[render] seed`.
+    pub seed: u64,
+}
+
+/// Albedo of faces that have no material at all.
+const DEFAULT_ALBEDO: f32 = 0.5;
+
+impl Scene {
+    /// Reads a scene file and everything it refers to.
+    pub fn load(path: &Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::file(path, format!("cannot read scene file: {e}")))?;
+        let file = SceneFile::parse(path, &text)?;
+        let at = |span: std::ops::Range<usize>, message: String| {
+            spanned_error(path, &text, span, message)
+        };
+        let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+
+        let film_span = file.film.span();
+        let f = file.film.into_inner();
+        if f.width == 0 || f.height == 0 || f.spp == 0 {
+            return Err(at(
+                film_span,
+                "[film] width, height and spp must be at least 1".into(),
+            ));
+        }
+        let film = Film {
+            width: f.width,
+            height: f.height,
+            spp: f.spp,
+        };
+
+        let camera_span = file.camera.span();
+        let c = file.camera.into_inner();
+        let view = View {
+            position: Vec3::from(c.position),
+            look_at: Vec3::from(c.look_at),
+            up: Vec3::from(c.up),
+            fov_y_deg: c.fov_y_deg,
+        };
+        let finite = [c.position, c.look_at, c.up]
+            .iter()
+            .flatten()
+            .all(|x| x.is_finite());
+        if !finite
+            || Camera::new(view.position, view.look_at, view.up, view.fov_y_deg, 1, 1).is_none()
+        {
+            return Err(at(camera_span, "[camera] needs finite values, look_at away from position, up not along the view, and 0 < fov_y_deg < 180".into()));
+        }
+
+        let mut materials: Vec<Material> = Vec::new();
+        let mut by_name: HashMap<String, usize> = HashMap::new();
+        let mut defined: HashMap<String, Material> = HashMap::new();
+        for m in &file.material {
+            let material = material_from_section(m.get_ref()).map_err(|msg| at(m.span(), msg))?;
+            if defined.insert(material.name.clone(), material).is_some() {
+                return Err(at(
+                    m.span(),
+                    format!("material '{}' is defined twice", m.get_ref().name()),
+                ));
+            }
+        }
+        let mut textures = Vec::new();
+        let mut texture_paths: HashMap<PathBuf, usize> = HashMap::new();
+        let mut geometry = Geometry::default();
+        for mesh in &file.mesh {
+            let section = mesh.get_ref();
+            let obj_path = dir.join(&section.obj);
+            let obj = obj::load_obj(&obj_path)?;
+            // This file's material slots, resolved to scene-wide indices.
+            let mut slots = Vec::with_capacity(obj.materials.len());
+            for m in &obj.materials {
+                let index = match by_name.get(&m.name) {
+                    Some(&i) => i,
+                    None => {
+                        let material = match defined.get(&m.name) {
+                            Some(d) => d.clone(),
+                            None => material_from_mtl(
+                                m,
+                                &obj.mtl_dir,
+                                &obj_path,
+                                &mut textures,
+                                &mut texture_paths,
+                            )?,
+                        };
+                        materials.push(material);
+                        by_name.insert(m.name.clone(), materials.len() - 1);
+                        materials.len() - 1
+                    }
+                };
+                slots.push(index);
+            }
+            let forced = match &section.material {
+                Some(name) => Some(match (by_name.get(name), defined.get(name)) {
+                    (Some(&i), _) => i,
+                    (None, Some(d)) => {
+                        materials.push(d.clone());
+                        by_name.insert(name.clone(), materials.len() - 1);
+                        materials.len() - 1
+                    }
+                    (None, None) => {
+                        return Err(at(
+                            mesh.span(),
+                            format!("[[mesh]] material '{name}' is not defined"),
+                        ));
+                    }
+                }),
+                None => None,
+            };
+            let base = geometry.positions.len() as u32;
+            geometry.positions.extend(&obj.positions);
+            geometry.uvs.extend(&obj.uvs);
+            for (t, slot) in obj.triangles.iter().zip(&obj.triangle_materials) {
+                let index = match (forced, slot) {
+                    (Some(i), _) => i,
+                    (None, Some(s)) => slots[*s],
+                    (None, None) => *by_name.entry("default".into()).or_insert_with(|| {
+                        materials.push(Material::diffuse("default", Vec3::splat(DEFAULT_ALBEDO)));
+                        materials.len() - 1
+                    }),
+                };
+                geometry.triangles.push(t.map(|i| i + base));
+                geometry.triangle_materials.push(index as u32);
+            }
+        }
+
+        let mut lights = LightSet::default();
+        for l in &file.light {
+            let bad = |what: &str| at(l.span(), format!("[[light]] {what}"));
+            let rgb_ok = |c: &[f32; 3]| c.iter().all(|x| x.is_finite() && *x >= 0.0);
+            let vec_ok =
+                |v: &[f32; 3]| v.iter().all(|x| x.is_finite()) && Vec3::from(*v).length() > 0.0;
+            match l.get_ref() {
+                LightSection::Point {
+                    position,
+                    intensity,
+                } => {
+                    if !position.iter().all(|x| x.is_finite()) || !rgb_ok(intensity) {
+                        return Err(bad(
+                            "point: position must be finite and intensity finite and non-negative",
+                        ));
+                    }
+                    lights.omni.push(OmniLight {
+                        position: Vec3::from(*position),
+                        intensity: Vec3::from(*intensity),
+                    });
+                }
+                LightSection::Oriented {
+                    position,
+                    normal,
+                    intensity,
+                } => {
+                    if !position.iter().all(|x| x.is_finite())
+                        || !vec_ok(normal)
+                        || !rgb_ok(intensity)
+                    {
+                        return Err(bad(
+                            "oriented: position must be finite, normal non-zero, intensity finite and non-negative",
+                        ));
+                    }
+                    lights.oriented.push(OrientedLight {
+                        position: Vec3::from(*position),
+                        normal: Vec3::from(*normal).normalize(),
+                        intensity: Vec3::from(*intensity),
+                    });
+                }
+                LightSection::Directional {
+                    direction,
+                    intensity,
+                } => {
+                    if !vec_ok(direction) || !rgb_ok(intensity) {
+                        return Err(bad(
+                            "directional: direction must be non-zero and intensity finite and non-negative",
+                        ));
+                    }
+                    lights.directional.push(DirectionalLight {
+                        direction: Vec3::from(*direction).normalize(),
+                        intensity: Vec3::from(*intensity),
+                    });
+                }
+            }
+        }
+
+        Ok(Scene {
+            path: path.to_path_buf(),
+            film,
+            view,
+            geometry,
+            materials,
+            textures,
+            lights,
+            area_light_samples: file.area_lights.samples,
+            method: file.render.method,
+            seed: file.render.seed,
+        })
+    }
+
+    /// The camera for the current film size.
+    pub fn camera(&self) -> Camera {
+        let v = &self.view;
+        Camera::new(
+            v.position,
+            v.look_at,
+            v.up,
+            v.fov_y_deg,
+            self.film.width,
+            self.film.height,
+        )
+        .expect("view checked at load and film size at least 1")
+    }
+}
+
+fn check_rgb(what: &str, c: [f32; 3], max: f32) -> std::result::Result<Vec3, String> {
+    if c.iter().all(|x| x.is_finite() && *x >= 0.0 && *x <= max) {
+        Ok(Vec3::from(c))
+    } else if max.is_finite() {
+        Err(format!(
+            "{what} must be between 0 and {max} in each channel, found {c:?}"
+        ))
+    } else {
+        Err(format!(
+            "{what} must be finite and non-negative, found {c:?}"
+        ))
+    }
+}
+
+fn material_from_section(m: &MaterialSection) -> std::result::Result<Material, String> {
+    let emission = |e: &Option<[f32; 3]>| {
+        e.map_or(Ok(Vec3::ZERO), |e| check_rgb("emission", e, f32::INFINITY))
+    };
+    Ok(match m {
+        MaterialSection::Diffuse {
+            name,
+            albedo,
+            emission: e,
+        } => Material {
+            emission: emission(e)?,
+            ..Material::diffuse(name, check_rgb("albedo", *albedo, 1.0)?)
+        },
+        MaterialSection::Phong {
+            name,
+            albedo,
+            specular,
+            exponent,
+            emission: e,
+        } => {
+            if !(exponent.is_finite() && *exponent >= 0.0) {
+                return Err(format!(
+                    "exponent must be finite and non-negative, found {exponent}"
+                ));
+            }
+            Material {
+                lobe: Lobe::Phong {
+                    ks: check_rgb("specular", *specular, 1.0)?,
+                    exponent: *exponent,
+                },
+                emission: emission(e)?,
+                ..Material::diffuse(name, check_rgb("albedo", *albedo, 1.0)?)
+            }
+        }
+        MaterialSection::Ward {
+            name,
+            albedo,
+            specular,
+            roughness,
+            emission: e,
+        } => {
+            if !(roughness.is_finite() && *roughness > 0.0) {
+                return Err(format!(
+                    "roughness must be finite and positive, found {roughness}"
+                ));
+            }
+            Material {
+                lobe: Lobe::Ward {
+                    ks: check_rgb("specular", *specular, 1.0)?,
+                    alpha: *roughness,
+                },
+                emission: emission(e)?,
+                ..Material::diffuse(name, check_rgb("albedo", *albedo, 1.0)?)
+            }
+        }
+    })
+}
+
+/// Our material for an MTL one: Kd, Ks with Ns (Phong), Ke, map_Kd.
+fn material_from_mtl(
+    m: &tobj::Material,
+    mtl_dir: &Path,
+    obj_path: &Path,
+    textures: &mut Vec<Texture>,
+    cache: &mut HashMap<PathBuf, usize>,
+) -> Result<Material> {
+    let bad = |msg: String| Error::file(obj_path, format!("material '{}': {msg}", m.name));
+    let kd = check_rgb("Kd", m.diffuse.unwrap_or([0.0; 3]), 1.0).map_err(bad)?;
+    let ks = check_rgb("Ks", m.specular.unwrap_or([0.0; 3]), 1.0).map_err(bad)?;
+    let emission = check_rgb("Ke", m.emissive.unwrap_or([0.0; 3]), f32::INFINITY).map_err(bad)?;
+    if m.unknown_param.contains_key("map_Ke") {
+        return Err(bad("map_Ke (textured emission) is not supported yet".into()));
+    }
+    let lobe = if ks.max_element() > 0.0 {
+        let exponent = m.shininess.unwrap_or(1.0);
+        if !(exponent.is_finite() && exponent >= 0.0) {
+            return Err(bad(format!(
+                "Ns must be finite and non-negative, found {exponent}"
+            )));
+        }
+        Lobe::Phong { ks, exponent }
+    } else {
+        Lobe::None
+    };
+    let kd_texture = match &m.diffuse_texture {
+        Some(name) => {
+            let path = mtl_dir.join(name.trim());
+            Some(match cache.get(&path) {
+                Some(&i) => i,
+                None => {
+                    textures.push(Texture::load(&path)?);
+                    cache.insert(path, textures.len() - 1);
+                    textures.len() - 1
+                }
+            })
+        }
+        None => None,
+    };
+    Ok(Material {
+        name: m.name.clone(),
+        kd,
+        kd_texture,
+        lobe,
+        emission,
+    })
+}

@@ -1,0 +1,236 @@
+//! OBJ + MTL meshes through tobj, after a line-by-line check of our own so that a malformed or
+//! non-finite vertex, a face out of range or a missing MTL file is reported with its line
+//! (tobj's errors name no line).
+
+use std::path::{Path, PathBuf};
+
+use glam::{Vec2, Vec3};
+
+use crate::error::{Error, Result};
+
+/// Triangles of one OBJ file, with one vertex array shared by all its objects.
+#[derive(Debug)]
+pub struct ObjMesh {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Texture coordinates, one per position ((0, 0) where the file has none).
+    pub uvs: Vec<Vec2>,
+    /// Counter-clockwise triangles, indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+    /// Each triangle's index into `materials`, if it has a material.
+    pub triangle_materials: Vec<Option<usize>>,
+    /// The MTL materials the file refers to.
+    pub materials: Vec<tobj::Material>,
+    /// Directory that texture paths of the MTL file are relative to.
+    pub mtl_dir: PathBuf,
+}
+
+/// Reads `path` as OBJ (quads and polygons are triangulated).
+pub fn load_obj(path: &Path) -> Result<ObjMesh> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::file(path, format!("cannot read OBJ file: {e}")))?;
+    let mtllibs = check_obj_text(path, &text)?;
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    for (line, name) in &mtllibs {
+        let mtl = dir.join(name);
+        if !mtl.is_file() {
+            return Err(Error::at_line(
+                path,
+                *line,
+                format!("mtllib {name}: file {} not found", mtl.display()),
+            ));
+        }
+    }
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, materials) = tobj::load_obj(path, &options)
+        .map_err(|e| Error::file(path, format!("malformed OBJ: {e}")))?;
+    let materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            let (line, name) = mtllibs.first().cloned().unwrap_or((0, String::new()));
+            return Err(Error::at_line(
+                path,
+                line.max(1),
+                format!("mtllib {name}: malformed MTL file: {e}"),
+            ));
+        }
+    };
+    let mut mesh = ObjMesh {
+        positions: Vec::new(),
+        uvs: Vec::new(),
+        triangles: Vec::new(),
+        triangle_materials: Vec::new(),
+        materials,
+        mtl_dir: dir,
+    };
+    for model in &models {
+        let m = &model.mesh;
+        let base = mesh.positions.len() as u32;
+        let n = m.positions.len() / 3;
+        mesh.positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
+        if m.texcoords.len() / 2 == n {
+            mesh.uvs
+                .extend(m.texcoords.chunks_exact(2).map(|t| Vec2::new(t[0], t[1])));
+        } else {
+            mesh.uvs.extend(std::iter::repeat_n(Vec2::ZERO, n));
+        }
+        if let Some(id) = m.material_id
+            && id >= mesh.materials.len()
+        {
+            return Err(Error::file(
+                path,
+                format!(
+                    "object {} uses material {id}, which its MTL file does not define",
+                    model.name
+                ),
+            ));
+        }
+        for t in m.indices.chunks_exact(3) {
+            mesh.triangles.push([base + t[0], base + t[1], base + t[2]]);
+            mesh.triangle_materials.push(m.material_id);
+        }
+    }
+    Ok(mesh)
+}
+
+/// Checks every vertex, texture coordinate, normal and face line; returns the `mtllib` lines.
+fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
+    let mut mtllibs = Vec::new();
+    let (mut nv, mut nvt, mut nvn) = (0i64, 0i64, 0i64);
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let content = raw.split('#').next().unwrap_or("");
+        let mut words = content.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        let numbers = |what: &str, min: usize, max: usize| -> Result<()> {
+            let values: Vec<&str> = content.split_whitespace().skip(1).collect();
+            if values.len() < min || values.len() > max {
+                return Err(Error::at_line(
+                    path,
+                    line,
+                    format!(
+                        "{what} needs {min} to {max} numbers, found {}",
+                        values.len()
+                    ),
+                ));
+            }
+            for v in values {
+                let x: f32 = v.parse().map_err(|_| {
+                    Error::at_line(path, line, format!("{what}: '{v}' is not a number"))
+                })?;
+                if !x.is_finite() {
+                    return Err(Error::at_line(
+                        path,
+                        line,
+                        format!("{what}: '{v}' is not finite (NaN or infinite)"),
+                    ));
+                }
+            }
+            Ok(())
+        };
+        match key {
+            "v" => {
+                numbers("vertex", 3, 7)?;
+                nv += 1;
+            }
+            "vt" => {
+                numbers("texture coordinate", 1, 3)?;
+                nvt += 1;
+            }
+            "vn" => {
+                numbers("normal", 3, 3)?;
+                nvn += 1;
+            }
+            "f" => {
+                let corners: Vec<&str> = words.collect();
+                if corners.len() < 3 {
+                    return Err(Error::at_line(
+                        path,
+                        line,
+                        format!("face needs at least 3 vertices, found {}", corners.len()),
+                    ));
+                }
+                for corner in corners {
+                    for (slot, (part, count, what)) in corner
+                        .split('/')
+                        .zip([(nv, "vertex"), (nvt, "texture coordinate"), (nvn, "normal")])
+                        .map(|(p, (c, w))| (p, c, w))
+                        .enumerate()
+                    {
+                        if part.is_empty() && slot > 0 {
+                            continue;
+                        }
+                        let k: i64 = part.parse().map_err(|_| {
+                            Error::at_line(
+                                path,
+                                line,
+                                format!("face: '{corner}' is not a vertex reference"),
+                            )
+                        })?;
+                        let resolved = if k < 0 { count + 1 + k } else { k };
+                        if resolved < 1 || resolved > count {
+                            return Err(Error::at_line(
+                                path,
+                                line,
+                                format!(
+                                    "face refers to {what} {k}, but only {count} are defined before this line"
+                                ),
+                            ));
+                        }
+                    }
+                }
+            }
+            "mtllib" => {
+                let name = content.trim_start()[6..].trim().to_string();
+                mtllibs.push((line, name));
+            }
+            _ => {}
+        }
+    }
+    Ok(mtllibs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(text: &str) -> Result<Vec<(usize, String)>> {
+        check_obj_text(Path::new("t.obj"), text)
+    }
+
+    fn line_of(e: Error) -> Option<usize> {
+        match e {
+            Error::Input { line, .. } => line,
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn reports_the_line_of_bad_vertices_and_faces() {
+        assert_eq!(line_of(check("v 0 0 0\nv 1 nan 0\n").unwrap_err()), Some(2));
+        assert_eq!(
+            line_of(check("v 0 0 0\n\nv 1 inf 0\n").unwrap_err()),
+            Some(3)
+        );
+        assert_eq!(line_of(check("v 0 0 0\nv 1 x 0\n").unwrap_err()), Some(2));
+        assert_eq!(
+            line_of(check("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").unwrap_err()),
+            Some(4)
+        );
+        assert_eq!(line_of(check("v 0 0 0\nf 1 1\n").unwrap_err()), Some(2));
+        assert!(check("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 -1/1\n").is_ok());
+        assert_eq!(
+            check("mtllib a b.mtl\n").unwrap(),
+            vec![(1, "a b.mtl".to_string())]
+        );
+    }
+}
