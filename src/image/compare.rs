@@ -10,8 +10,13 @@ use serde::Serialize;
 use super::PixelSamples;
 use crate::color::luminance;
 
-/// The luminance floor as a fraction of the reference's mean luminance.
-pub const FLOOR_FRACTION: f64 = 1e-3;
+/// The luminance floor as a fraction of the reference's mean luminance. Pixels darker than 1%
+/// of the image's mean are judged by their absolute error at that level (in the spirit of the
+/// epsilon of Rousselle et al.'s relMSE, 2011, but scale-free): deep-penumbra pixels at 1/1000
+/// of the mean otherwise dominate the RMSE with errors nobody can see. A floor of 1e-3 of the
+/// mean gives a relative RMSE of 1.2% between the Cornell box at 4608 and at 65536 area-light
+/// samples, from 15 such pixels out of 1500; 1e-2 gives 0.3% (docs/benchmarks.md).
+pub const FLOOR_FRACTION: f64 = 1e-2;
 
 /// The metrics of one comparison.
 #[derive(Clone, Debug, Serialize)]
@@ -122,8 +127,8 @@ mod tests {
         let r = samples(&[[1.0; 3], [0.0; 3]]);
         let t = samples(&[[1.0; 3], [0.001; 3]]);
         let e = relative_errors(&r, &t).unwrap();
-        // floor = 1e-3 * mean(1, 0) = 5e-4; error = 1e-3 / 5e-4 = 2.
-        assert!((e[1] - 2.0).abs() < 1e-3, "{e:?}");
+        // floor = 1e-2 * mean(1, 0) = 5e-3; error = 1e-3 / 5e-3 = 0.2.
+        assert!((e[1] - 0.2).abs() < 1e-4, "{e:?}");
     }
 
     #[test]

@@ -33,13 +33,10 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     for (line, name) in &mtllibs {
         let mtl = dir.join(name);
-        if !mtl.is_file() {
-            return Err(Error::at_line(
-                path,
-                *line,
-                format!("mtllib {name}: file {} not found", mtl.display()),
-            ));
-        }
+        let mtl_text = std::fs::read_to_string(&mtl).map_err(|e| {
+            Error::at_line(path, *line, format!("mtllib {name}: cannot read {}: {e}", mtl.display()))
+        })?;
+        check_mtl_text(&mtl, &mtl_text)?;
     }
     let options = tobj::LoadOptions {
         single_index: true,
@@ -56,7 +53,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
             return Err(Error::at_line(
                 path,
                 line.max(1),
-                format!("mtllib {name}: malformed MTL file: {e}"),
+                format!("mtllib {name}: {e}"),
             ));
         }
     };
@@ -199,6 +196,32 @@ fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
     Ok(mtllibs)
 }
 
+/// Checks the numeric statements of an MTL file (colours and scalars) line by line.
+fn check_mtl_text(path: &Path, text: &str) -> Result<()> {
+    for (i, raw) in text.lines().enumerate() {
+        let content = raw.split('#').next().unwrap_or("");
+        let mut words = content.split_whitespace();
+        let key = words.next().unwrap_or("");
+        let (min, max) = match key {
+            "Ka" | "Kd" | "Ks" | "Ke" | "Tf" => (1, 3),
+            "Ns" | "Ni" | "d" | "Tr" => (1, 1),
+            _ => continue,
+        };
+        let values: Vec<&str> = words.collect();
+        let bad = |why: String| Error::at_line(path, i + 1, format!("{key}: {why}"));
+        if values.len() < min || values.len() > max {
+            return Err(bad(format!("needs {min} to {max} numbers, found {}", values.len())));
+        }
+        for v in values {
+            let x: f32 = v.parse().map_err(|_| bad(format!("'{v}' is not a number")))?;
+            if !x.is_finite() {
+                return Err(bad(format!("'{v}' is not finite")));
+            }
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -232,5 +255,14 @@ mod tests {
             check("mtllib a b.mtl\n").unwrap(),
             vec![(1, "a b.mtl".to_string())]
         );
+    }
+
+    #[test]
+    fn reports_the_line_of_bad_mtl_values() {
+        let mtl = |t: &str| check_mtl_text(Path::new("t.mtl"), t);
+        assert!(mtl("newmtl a\nKd 0.5 0.5 0.5\nNs 10\nmap_Kd x y.png\n").is_ok());
+        assert_eq!(line_of(mtl("newmtl a\nKd 0.5 abc 0.5\n").unwrap_err()), Some(2));
+        assert_eq!(line_of(mtl("newmtl a\n\nKe 1 nan 1\n").unwrap_err()), Some(3));
+        assert_eq!(line_of(mtl("Ns\n").unwrap_err()), Some(1));
     }
 }
