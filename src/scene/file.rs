@@ -39,16 +39,16 @@ pub struct SceneFile {
 #[serde(deny_unknown_fields)]
 pub struct FilmSection {
     /// Pixels across.
-    pub width: u32,
+    pub width: Spanned<u32>,
     /// Pixels down.
-    pub height: u32,
+    pub height: Spanned<u32>,
     /// Eye rays per pixel: 1 through the pixel centre, more stratified over the pixel.
     #[serde(default = "one")]
-    pub spp: u32,
+    pub spp: Spanned<u32>,
 }
 
-fn one() -> u32 {
-    1
+fn one() -> Spanned<u32> {
+    Spanned::new(0..0, 1)
 }
 
 /// `[camera]`: a pinhole camera.

@@ -87,19 +87,13 @@ impl Scene {
         };
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
 
-        let film_span = file.film.span();
         let f = file.film.into_inner();
-        if f.width == 0 || f.height == 0 || f.spp == 0 {
-            return Err(at(
-                film_span,
-                "[film] width, height and spp must be at least 1".into(),
-            ));
+        for (key, value) in [("width", &f.width), ("height", &f.height), ("spp", &f.spp)] {
+            if *value.get_ref() == 0 {
+                return Err(at(value.span(), format!("[film] {key} must be at least 1")));
+            }
         }
-        let film = Film {
-            width: f.width,
-            height: f.height,
-            spp: f.spp,
-        };
+        let film = Film { width: f.width.into_inner(), height: f.height.into_inner(), spp: f.spp.into_inner() };
 
         let camera_span = file.camera.span();
         let c = file.camera.into_inner();

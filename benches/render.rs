@@ -1,0 +1,29 @@
+//! Whole renders, timed by criterion: the Cornell box at 320 x 240 with 4608 area-light
+//! samples by brute force (the foundation's reference figure in docs/benchmarks.md).
+//!
+//! `cargo bench --bench render`; criterion reports the time per render and, as throughput,
+//! shadow rays per second.
+
+use std::path::Path;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use lightcuts::render::{Prepared, RenderOptions, Selection, render};
+use lightcuts::scene::{Method, Scene};
+
+fn cornell_box_brute(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box/scene.toml");
+    let mut scene = Scene::load(&path).expect("the Cornell box loads");
+    (scene.film.width, scene.film.height, scene.area_light_samples) = (320, 240, 4608);
+    let prepared = Prepared::new(scene, 0).expect("the Cornell box prepares");
+    let options = RenderOptions { method: Method::Brute, seed: 1, threads: 0, selection: Selection::Full, progress: false };
+    let shadow_rays = render(&prepared, &options).expect("render").counters.shadow_rays;
+
+    let mut group = c.benchmark_group("brute");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(shadow_rays));
+    group.bench_function("cornell-box-320x240-4608", |b| b.iter(|| render(&prepared, &options).expect("render")));
+    group.finish();
+}
+
+criterion_group!(benches, cornell_box_brute);
+criterion_main!(benches);
