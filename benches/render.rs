@@ -13,15 +13,30 @@ use lightcuts::scene::{Method, Scene};
 fn cornell_box_brute(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box/scene.toml");
     let mut scene = Scene::load(&path).expect("the Cornell box loads");
-    (scene.film.width, scene.film.height, scene.area_light_samples) = (320, 240, 4608);
+    (
+        scene.film.width,
+        scene.film.height,
+        scene.area_light_samples,
+    ) = (320, 240, 4608);
     let prepared = Prepared::new(scene, 0).expect("the Cornell box prepares");
-    let options = RenderOptions { method: Method::Brute, seed: 1, threads: 0, selection: Selection::Full, progress: false };
-    let shadow_rays = render(&prepared, &options).expect("render").counters.shadow_rays;
+    let options = RenderOptions {
+        method: Method::Brute,
+        seed: 1,
+        threads: 0,
+        selection: Selection::Full,
+        progress: false,
+    };
+    let shadow_rays = render(&prepared, &options)
+        .expect("render")
+        .counters
+        .shadow_rays;
 
     let mut group = c.benchmark_group("brute");
     group.sample_size(10);
     group.throughput(Throughput::Elements(shadow_rays));
-    group.bench_function("cornell-box-320x240-4608", |b| b.iter(|| render(&prepared, &options).expect("render")));
+    group.bench_function("cornell-box-320x240-4608", |b| {
+        b.iter(|| render(&prepared, &options).expect("render"))
+    });
     group.finish();
 }
 

@@ -14,6 +14,8 @@ pub mod embree;
 pub mod error;
 pub mod image;
 pub mod lights;
+pub mod lighttree;
+pub mod math;
 pub mod render;
 pub mod sampling;
 pub mod scene;

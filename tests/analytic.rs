@@ -22,8 +22,16 @@ fn render_floor(width: u32, height: u32, lights: &str, occluder: bool) -> (Scene
     }
     let path = dir.write("scene.toml", floor_scene(width, height, &extra));
     let prepared = Prepared::new(Scene::load(&path).unwrap(), 2).unwrap();
-    let options = RenderOptions { method: Method::Brute, seed: 1, threads: 2, selection: Selection::Full, progress: false };
-    let Pixels::Image(image) = render(&prepared, &options).unwrap().pixels else { panic!("full frame gives an image") };
+    let options = RenderOptions {
+        method: Method::Brute,
+        seed: 1,
+        threads: 2,
+        selection: Selection::Full,
+        progress: false,
+    };
+    let Pixels::Image(image) = render(&prepared, &options).unwrap().pixels else {
+        panic!("full frame gives an image")
+    };
     (Scene::load(&path).unwrap(), image)
 }
 
@@ -46,7 +54,11 @@ fn floor_points(scene: &Scene, occluder: bool) -> Vec<Option<Vec3>> {
 
 /// Asserts every pixel against `expected` (per channel, within 1e-4 relative), where it is
 /// given; returns how many pixels were checked.
-fn check(image: &Image, points: &[Option<Vec3>], mut expected: impl FnMut(Vec3) -> Option<Vec3>) -> usize {
+fn check(
+    image: &Image,
+    points: &[Option<Vec3>],
+    mut expected: impl FnMut(Vec3) -> Option<Vec3>,
+) -> usize {
     let mut checked = 0;
     for (i, p) in points.iter().enumerate() {
         let Some(p) = p else { continue };
@@ -54,10 +66,18 @@ fn check(image: &Image, points: &[Option<Vec3>], mut expected: impl FnMut(Vec3) 
         let got = Vec3::from(image.pixels[i]);
         for c in 0..3 {
             if want[c] == 0.0 {
-                assert_eq!(got[c], 0.0, "pixel {i} at {p}: channel {c} must be exactly 0");
+                assert_eq!(
+                    got[c], 0.0,
+                    "pixel {i} at {p}: channel {c} must be exactly 0"
+                );
             } else {
                 let rel = (got[c] - want[c]).abs() / want[c];
-                assert!(rel <= 1e-4, "pixel {i} at {p}: channel {c} is {}, expected {} (relative error {rel:e})", got[c], want[c]);
+                assert!(
+                    rel <= 1e-4,
+                    "pixel {i} at {p}: channel {c} is {}, expected {} (relative error {rel:e})",
+                    got[c],
+                    want[c]
+                );
             }
         }
         checked += 1;
@@ -72,7 +92,10 @@ fn kd() -> Vec3 {
 #[test]
 fn point_light_over_a_diffuse_plane() {
     let (light, intensity) = (Vec3::new(100.0, 300.0, -50.0), Vec3::new(1e5, 2e5, 3e5));
-    let lights = format!("[[light]]\ntype = \"point\"\nposition = [{}, {}, {}]\nintensity = [{}, {}, {}]\n", light.x, light.y, light.z, intensity.x, intensity.y, intensity.z);
+    let lights = format!(
+        "[[light]]\ntype = \"point\"\nposition = [{}, {}, {}]\nintensity = [{}, {}, {}]\n",
+        light.x, light.y, light.z, intensity.x, intensity.y, intensity.z
+    );
     let (scene, image) = render_floor(64, 48, &lights, false);
     let points = floor_points(&scene, false);
     let n = check(&image, &points, |p| {
@@ -85,10 +108,22 @@ fn point_light_over_a_diffuse_plane() {
 
 #[test]
 fn oriented_light_over_a_diffuse_plane() {
-    let (light, normal, intensity) = (Vec3::new(-40.0, 200.0, 30.0), Vec3::new(0.3, -1.0, 0.1).normalize(), Vec3::new(5e4, 1e4, 2e4));
+    let (light, normal, intensity) = (
+        Vec3::new(-40.0, 200.0, 30.0),
+        Vec3::new(0.3, -1.0, 0.1).normalize(),
+        Vec3::new(5e4, 1e4, 2e4),
+    );
     let lights = format!(
         "[[light]]\ntype = \"oriented\"\nposition = [{}, {}, {}]\nnormal = [{}, {}, {}]\nintensity = [{}, {}, {}]\n",
-        light.x, light.y, light.z, normal.x, normal.y, normal.z, intensity.x, intensity.y, intensity.z
+        light.x,
+        light.y,
+        light.z,
+        normal.x,
+        normal.y,
+        normal.z,
+        intensity.x,
+        intensity.y,
+        intensity.z
     );
     let (scene, image) = render_floor(64, 48, &lights, false);
     let points = floor_points(&scene, false);
@@ -105,13 +140,22 @@ fn oriented_light_over_a_diffuse_plane() {
         Some(kd() * intensity * emitter_cos.max(0.0) * (d.y / dist) / (dist * dist))
     });
     assert!(n > 64 * 48 - 10, "checked {n}");
-    assert!(dark > 0, "the plane should reach behind the emitter somewhere");
+    assert!(
+        dark > 0,
+        "the plane should reach behind the emitter somewhere"
+    );
 }
 
 #[test]
 fn directional_light_over_a_diffuse_plane() {
-    let (direction, intensity) = (Vec3::new(0.3, -1.0, 0.2).normalize(), Vec3::new(1.0, 2.0, 3.0));
-    let lights = format!("[[light]]\ntype = \"directional\"\ndirection = [0.3, -1.0, 0.2]\nintensity = [{}, {}, {}]\n", intensity.x, intensity.y, intensity.z);
+    let (direction, intensity) = (
+        Vec3::new(0.3, -1.0, 0.2).normalize(),
+        Vec3::new(1.0, 2.0, 3.0),
+    );
+    let lights = format!(
+        "[[light]]\ntype = \"directional\"\ndirection = [0.3, -1.0, 0.2]\nintensity = [{}, {}, {}]\n",
+        intensity.x, intensity.y, intensity.z
+    );
     let (scene, image) = render_floor(64, 48, &lights, false);
     let points = floor_points(&scene, false);
     let n = check(&image, &points, |_| Some(kd() * intensity * -direction.y));
@@ -124,7 +168,8 @@ fn occluded_lights_give_exactly_zero() {
     // |x|, |z| < 200 (similar triangles, 300 / 150).
     let light = Vec3::new(0.0, 300.0, 0.0);
     let intensity = Vec3::splat(1e5);
-    let lights = "[[light]]\ntype = \"point\"\nposition = [0.0, 300.0, 0.0]\nintensity = [1e5, 1e5, 1e5]\n";
+    let lights =
+        "[[light]]\ntype = \"point\"\nposition = [0.0, 300.0, 0.0]\nintensity = [1e5, 1e5, 1e5]\n";
     let (scene, image) = render_floor(128, 96, lights, true);
     let points = floor_points(&scene, true);
     let mut in_shadow = 0;
@@ -140,7 +185,10 @@ fn occluded_lights_give_exactly_zero() {
             None
         }
     });
-    assert!(in_shadow > 100, "only {in_shadow} visible floor pixels in the umbra");
+    assert!(
+        in_shadow > 100,
+        "only {in_shadow} visible floor pixels in the umbra"
+    );
 
     // A slanted directional light: the shadow is the square shifted by 150 * 0.5 in +x.
     let lights = "[[light]]\ntype = \"directional\"\ndirection = [0.5, -1.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\n";
@@ -160,5 +208,8 @@ fn occluded_lights_give_exactly_zero() {
             None
         }
     });
-    assert!(in_shadow > 20, "only {in_shadow} visible floor pixels in the shadow");
+    assert!(
+        in_shadow > 20,
+        "only {in_shadow} visible floor pixels in the shadow"
+    );
 }

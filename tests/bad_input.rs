@@ -9,7 +9,11 @@ use common::{Dir, FLOOR_OBJ, cornell_box, floor_scene, lightcuts, stderr};
 fn fails(args: &[&str]) -> String {
     let o = lightcuts(args);
     let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "expected exit code 2; stderr: {err}");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "expected exit code 2; stderr: {err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
     err
 }
@@ -17,7 +21,10 @@ fn fails(args: &[&str]) -> String {
 /// A floor scene with `extra` TOML, the floor OBJ replaced by `obj` if given.
 fn scene(dir: &Dir, extra: &str, obj: Option<&str>) -> String {
     dir.write("floor.obj", obj.unwrap_or(FLOOR_OBJ));
-    dir.write("scene.toml", floor_scene(8, 6, extra)).to_str().unwrap().to_string()
+    dir.write("scene.toml", floor_scene(8, 6, extra))
+        .to_str()
+        .unwrap()
+        .to_string()
 }
 
 fn render(dir: &Dir, scene: &str) -> String {
@@ -31,10 +38,20 @@ fn unknown_keys_name_the_file_line_and_key() {
     let s = scene(&dir, "[render]\nseed = 3\nthreshhold = 0.02\n", None);
     let err = render(&dir, &s);
     // Line 22 of the generated file holds the misspelt key.
-    assert!(err.contains(&format!("{s}:22:")) && err.contains("threshhold"), "{err}");
-    let s = scene(&dir, "[[light]]\ntype = \"spot\"\nposition = [0.0, 1.0, 0.0]\n", None);
+    assert!(
+        err.contains(&format!("{s}:22:")) && err.contains("threshhold"),
+        "{err}"
+    );
+    let s = scene(
+        &dir,
+        "[[light]]\ntype = \"spot\"\nposition = [0.0, 1.0, 0.0]\n",
+        None,
+    );
     let err = render(&dir, &s);
-    assert!(err.contains(&format!("{s}:")) && err.contains("spot"), "{err}");
+    assert!(
+        err.contains(&format!("{s}:")) && err.contains("spot"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -42,16 +59,40 @@ fn invalid_values_name_the_file_and_line() {
     let dir = Dir::new();
     let s = dir.write("scene.toml", "[film]\nwidth = 0\nheight = 5\n\n[camera]\nposition = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nfov_y_deg = 40.0\n");
     let err = render(&dir, s.to_str().unwrap());
-    assert!(err.contains(&format!("{}:2:", s.display())) && err.contains("width"), "{err}");
-    let s = scene(&dir, "[[light]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nintensity = [1.0, -1.0, 1.0]\n", None);
+    assert!(
+        err.contains(&format!("{}:2:", s.display())) && err.contains("width"),
+        "{err}"
+    );
+    let s = scene(
+        &dir,
+        "[[light]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nintensity = [1.0, -1.0, 1.0]\n",
+        None,
+    );
     let err = render(&dir, &s);
-    assert!(err.contains(&format!("{s}:20:")) && err.contains("intensity"), "{err}");
-    let s = scene(&dir, "[[material]]\nname = \"x\"\ntype = \"diffuse\"\nalbedo = [2.0, 0.5, 0.5]\n", None);
+    assert!(
+        err.contains(&format!("{s}:20:")) && err.contains("intensity"),
+        "{err}"
+    );
+    let s = scene(
+        &dir,
+        "[[material]]\nname = \"x\"\ntype = \"diffuse\"\nalbedo = [2.0, 0.5, 0.5]\n",
+        None,
+    );
     let err = render(&dir, &s);
-    assert!(err.contains(&format!("{s}:")) && err.contains("albedo"), "{err}");
-    let s = scene(&dir, "[[mesh]]\nobj = \"floor.obj\"\nmaterial = \"nosuch\"\n", None);
+    assert!(
+        err.contains(&format!("{s}:")) && err.contains("albedo"),
+        "{err}"
+    );
+    let s = scene(
+        &dir,
+        "[[mesh]]\nobj = \"floor.obj\"\nmaterial = \"nosuch\"\n",
+        None,
+    );
     let err = render(&dir, &s);
-    assert!(err.contains(&format!("{s}:20:")) && err.contains("nosuch"), "{err}");
+    assert!(
+        err.contains(&format!("{s}:20:")) && err.contains("nosuch"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -66,7 +107,10 @@ fn missing_files_are_named() {
     let obj = format!("mtllib water.mtl\n{FLOOR_OBJ}");
     let s = scene(&dir, "", Some(&obj));
     let err = render(&dir, &s);
-    assert!(err.contains("floor.obj:1:") && err.contains("water.mtl"), "{err}");
+    assert!(
+        err.contains("floor.obj:1:") && err.contains("water.mtl"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -81,7 +125,10 @@ fn malformed_and_non_finite_obj_input_names_the_line() {
     ] {
         let s = scene(&dir, "", Some(obj));
         let err = render(&dir, &s);
-        assert!(err.contains(&format!("floor.obj:{line}:")), "expected line {line}: {err}");
+        assert!(
+            err.contains(&format!("floor.obj:{line}:")),
+            "expected line {line}: {err}"
+        );
     }
 }
 
@@ -89,11 +136,19 @@ fn malformed_and_non_finite_obj_input_names_the_line() {
 fn malformed_mtl_input_names_the_file_and_line() {
     let dir = Dir::new();
     dir.write("m.mtl", "newmtl a\nKd 0.5 oops 0.5\n");
-    let s = scene(&dir, "", Some(&format!("mtllib m.mtl\nusemtl a\n{FLOOR_OBJ}")));
+    let s = scene(
+        &dir,
+        "",
+        Some(&format!("mtllib m.mtl\nusemtl a\n{FLOOR_OBJ}")),
+    );
     let err = render(&dir, &s);
     assert!(err.contains("m.mtl:2:") && err.contains("Kd"), "{err}");
     dir.write("m.mtl", "newmtl a\nKd 1.5 0.5 0.5\n");
-    let s = scene(&dir, "", Some(&format!("mtllib m.mtl\nusemtl a\n{FLOOR_OBJ}")));
+    let s = scene(
+        &dir,
+        "",
+        Some(&format!("mtllib m.mtl\nusemtl a\n{FLOOR_OBJ}")),
+    );
     let err = render(&dir, &s);
     assert!(err.contains("floor.obj") && err.contains("Kd"), "{err}");
 }
@@ -103,14 +158,28 @@ fn malformed_exr_input_is_named() {
     let dir = Dir::new();
     // A real EXR cut short, used as a texture and as a comparison input.
     let good = dir.path("good.exr");
-    let o = lightcuts(&["render", cornell_box().to_str().unwrap(), "-o", good.to_str().unwrap(), "--width", "8", "--height", "6", "--quiet"]);
+    let o = lightcuts(&[
+        "render",
+        cornell_box().to_str().unwrap(),
+        "-o",
+        good.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "--quiet",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let bytes = std::fs::read(&good).unwrap();
     let cut = dir.write("cut.exr", &bytes[..bytes.len() / 2]);
     let err = fails(&["compare", good.to_str().unwrap(), cut.to_str().unwrap()]);
     assert!(err.contains(cut.to_str().unwrap()), "{err}");
     dir.write("t.mtl", "newmtl a\nKd 0.5 0.5 0.5\nmap_Kd cut.exr\n");
-    let s = scene(&dir, "", Some(&format!("mtllib t.mtl\nusemtl a\n{FLOOR_OBJ}")));
+    let s = scene(
+        &dir,
+        "",
+        Some(&format!("mtllib t.mtl\nusemtl a\n{FLOOR_OBJ}")),
+    );
     let err = render(&dir, &s);
     assert!(err.contains("cut.exr"), "{err}");
     let junk = dir.write("junk.exr", b"not an image at all");
@@ -123,16 +192,38 @@ fn unwritable_outputs_fail_before_the_scene_is_read() {
     let dir = Dir::new();
     // The scene does not exist: the output is checked first, so the error is about the output.
     let missing = dir.path("nope.toml");
-    let err = fails(&["render", missing.to_str().unwrap(), "-o", "/nonexistent-dir/out.exr"]);
+    let err = fails(&[
+        "render",
+        missing.to_str().unwrap(),
+        "-o",
+        "/nonexistent-dir/out.exr",
+    ]);
     assert!(err.contains("/nonexistent-dir/out.exr"), "{err}");
     let s = scene(&dir, "", None);
-    let err = fails(&["render", &s, "-o", dir.path("ok.exr").to_str().unwrap(), "--stats", "/nonexistent-dir/s.json"]);
+    let err = fails(&[
+        "render",
+        &s,
+        "-o",
+        dir.path("ok.exr").to_str().unwrap(),
+        "--stats",
+        "/nonexistent-dir/s.json",
+    ]);
     assert!(err.contains("/nonexistent-dir/s.json"), "{err}");
-    let err = fails(&["render", &s, "-o", dir.path("ok.exr").to_str().unwrap(), "--png", dir.path("").to_str().unwrap()]);
+    let err = fails(&[
+        "render",
+        &s,
+        "-o",
+        dir.path("ok.exr").to_str().unwrap(),
+        "--png",
+        dir.path("").to_str().unwrap(),
+    ]);
     assert!(err.contains("directory"), "{err}");
     let err = fails(&["render", &s, "-o", dir.path("out.tiff").to_str().unwrap()]);
     assert!(err.contains("out.tiff"), "{err}");
-    assert!(!dir.path("ok.exr").exists(), "no output may be left behind by a failed check");
+    assert!(
+        !dir.path("ok.exr").exists(),
+        "no output may be left behind by a failed check"
+    );
 }
 
 #[test]
@@ -143,7 +234,14 @@ fn bad_command_line_values_are_usage_errors() {
     let out = out.to_str().unwrap();
     let err = fails(&["render", &s, "-o", out, "--crop", "0,0,9,6"]);
     assert!(err.contains("--crop"), "{err}");
-    let err = fails(&["render", &s, "-o", dir.path("o.sparse").to_str().unwrap(), "--pixels", "49"]);
+    let err = fails(&[
+        "render",
+        &s,
+        "-o",
+        dir.path("o.sparse").to_str().unwrap(),
+        "--pixels",
+        "49",
+    ]);
     assert!(err.contains("--pixels"), "{err}");
     fails(&["render", &s, "-o", out, "--crop", "1,2,3"]);
     fails(&["render", &s, "-o", out, "--threads", "0"]);

@@ -40,7 +40,13 @@ fn render_textured(dir: &Dir) -> Vec<[f32; 3]> {
                  [[mesh]]\nobj = \"floor.obj\"\n\n[[light]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\nintensity = [2.0, 2.0, 2.0]\n";
     let path = dir.write("scene.toml", scene);
     let prepared = Prepared::new(Scene::load(&path).unwrap(), 1).unwrap();
-    let options = RenderOptions { method: Method::Brute, seed: 1, threads: 1, selection: Selection::Full, progress: false };
+    let options = RenderOptions {
+        method: Method::Brute,
+        seed: 1,
+        threads: 1,
+        selection: Selection::Full,
+        progress: false,
+    };
     match render(&prepared, &options).unwrap().pixels {
         Pixels::Image(image) => image.pixels,
         Pixels::Samples(_) => unreachable!("a full frame is an image"),
@@ -48,7 +54,11 @@ fn render_textured(dir: &Dir) -> Vec<[f32; 3]> {
 }
 
 fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 #[test]
@@ -62,7 +72,11 @@ fn uniform_texture_multiplies_kd_after_srgb_decoding() {
         for c in 0..3 {
             // L = (Kd * texture) / pi * E, E = 2 for light straight down.
             let want = kd[c] * srgb_to_linear(texel[c] as f32 / 255.0) / PI * 2.0;
-            assert!((p[c] - want).abs() <= 1e-5 * want, "channel {c}: {} vs {want}", p[c]);
+            assert!(
+                (p[c] - want).abs() <= 1e-5 * want,
+                "channel {c}: {} vs {want}",
+                p[c]
+            );
         }
     }
 }
@@ -72,11 +86,23 @@ fn texture_is_mapped_the_right_way_round() {
     let dir = Dir::new();
     // Top-left texel white, the others black: with u along +x and v = 1 at the top, the
     // image's top-left quarter is the brightest.
-    write_png(&dir, "tex.png", 2, 2, &[255, 255, 255, 0, 0, 0, 0, 0, 0, 0, 0, 0]);
+    write_png(
+        &dir,
+        "tex.png",
+        2,
+        2,
+        &[255, 255, 255, 0, 0, 0, 0, 0, 0, 0, 0, 0],
+    );
     let pixels = render_textured(&dir);
     let quarter = |qx: usize, qy: usize| -> f32 {
-        (0..12).flat_map(|y| (0..16).map(move |x| (x, y))).map(|(x, y)| pixels[(qy * 12 + y) * 32 + qx * 16 + x][1]).sum()
+        (0..12)
+            .flat_map(|y| (0..16).map(move |x| (x, y)))
+            .map(|(x, y)| pixels[(qy * 12 + y) * 32 + qx * 16 + x][1])
+            .sum()
     };
     let (tl, tr, bl, br) = (quarter(0, 0), quarter(1, 0), quarter(0, 1), quarter(1, 1));
-    assert!(tl > 2.0 * tr.max(bl).max(br), "quarters {tl} {tr} {bl} {br}");
+    assert!(
+        tl > 2.0 * tr.max(bl).max(br),
+        "quarters {tl} {tr} {bl} {br}"
+    );
 }

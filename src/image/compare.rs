@@ -15,7 +15,7 @@ use crate::color::luminance;
 /// epsilon of Rousselle et al.'s relMSE, 2011, but scale-free): deep-penumbra pixels at 1/1000
 /// of the mean otherwise dominate the RMSE with errors nobody can see. A floor of 1e-3 of the
 /// mean gives a relative RMSE of 1.2% between the Cornell box at 4608 and at 65536 area-light
-/// samples, from 15 such pixels out of 1500; 1e-2 gives 0.3% (docs/benchmarks.md).
+/// samples, from 15 such pixels out of 1500; 1e-2 gives 0.15% (docs/benchmarks.md).
 pub const FLOOR_FRACTION: f64 = 1e-2;
 
 /// The metrics of one comparison.

@@ -3,11 +3,13 @@
 
 mod compare;
 mod exr_io;
+mod falsecolor;
 mod png_out;
 mod sparse;
 
 pub use compare::{Comparison, compare, luminance_floor};
 pub use exr_io::{read_exr, write_exr};
+pub use falsecolor::{Scale, write_false_color};
 pub use png_out::write_png;
 pub use sparse::{read_sparse, write_sparse};
 

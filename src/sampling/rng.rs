@@ -12,6 +12,8 @@ pub enum Stream {
     AreaLights = 2,
     /// The pixel subset of `--pixels`.
     PixelSubset = 3,
+    /// Representatives of light-tree clusters.
+    LightTree = 4,
 }
 
 /// SplitMix64 (Steele, Lea, Flood 2014): a fast generator whose output mixer also serves to

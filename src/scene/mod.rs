@@ -93,7 +93,11 @@ impl Scene {
                 return Err(at(value.span(), format!("[film] {key} must be at least 1")));
             }
         }
-        let film = Film { width: f.width.into_inner(), height: f.height.into_inner(), spp: f.spp.into_inner() };
+        let film = Film {
+            width: f.width.into_inner(),
+            height: f.height.into_inner(),
+            spp: f.spp.into_inner(),
+        };
 
         let camera_span = file.camera.span();
         let c = file.camera.into_inner();

@@ -34,7 +34,11 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
     for (line, name) in &mtllibs {
         let mtl = dir.join(name);
         let mtl_text = std::fs::read_to_string(&mtl).map_err(|e| {
-            Error::at_line(path, *line, format!("mtllib {name}: cannot read {}: {e}", mtl.display()))
+            Error::at_line(
+                path,
+                *line,
+                format!("mtllib {name}: cannot read {}: {e}", mtl.display()),
+            )
         })?;
         check_mtl_text(&mtl, &mtl_text)?;
     }
@@ -210,10 +214,15 @@ fn check_mtl_text(path: &Path, text: &str) -> Result<()> {
         let values: Vec<&str> = words.collect();
         let bad = |why: String| Error::at_line(path, i + 1, format!("{key}: {why}"));
         if values.len() < min || values.len() > max {
-            return Err(bad(format!("needs {min} to {max} numbers, found {}", values.len())));
+            return Err(bad(format!(
+                "needs {min} to {max} numbers, found {}",
+                values.len()
+            )));
         }
         for v in values {
-            let x: f32 = v.parse().map_err(|_| bad(format!("'{v}' is not a number")))?;
+            let x: f32 = v
+                .parse()
+                .map_err(|_| bad(format!("'{v}' is not a number")))?;
             if !x.is_finite() {
                 return Err(bad(format!("'{v}' is not finite")));
             }
@@ -261,8 +270,14 @@ mod tests {
     fn reports_the_line_of_bad_mtl_values() {
         let mtl = |t: &str| check_mtl_text(Path::new("t.mtl"), t);
         assert!(mtl("newmtl a\nKd 0.5 0.5 0.5\nNs 10\nmap_Kd x y.png\n").is_ok());
-        assert_eq!(line_of(mtl("newmtl a\nKd 0.5 abc 0.5\n").unwrap_err()), Some(2));
-        assert_eq!(line_of(mtl("newmtl a\n\nKe 1 nan 1\n").unwrap_err()), Some(3));
+        assert_eq!(
+            line_of(mtl("newmtl a\nKd 0.5 abc 0.5\n").unwrap_err()),
+            Some(2)
+        );
+        assert_eq!(
+            line_of(mtl("newmtl a\n\nKe 1 nan 1\n").unwrap_err()),
+            Some(3)
+        );
         assert_eq!(line_of(mtl("Ns\n").unwrap_err()), Some(1));
     }
 }

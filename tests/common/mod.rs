@@ -14,7 +14,9 @@ pub struct Dir {
 impl Dir {
     /// An empty folder.
     pub fn new() -> Dir {
-        Dir { dir: tempfile::tempdir().expect("temporary folder") }
+        Dir {
+            dir: tempfile::tempdir().expect("temporary folder"),
+        }
     }
 
     /// Writes `contents` to `name` in the folder and returns its path.
@@ -32,7 +34,10 @@ impl Dir {
 
 /// Runs the `lightcuts` binary.
 pub fn lightcuts<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_lightcuts")).args(args).output().expect("run lightcuts")
+    std::process::Command::new(env!("CARGO_BIN_EXE_lightcuts"))
+        .args(args)
+        .output()
+        .expect("run lightcuts")
 }
 
 /// stderr as text.

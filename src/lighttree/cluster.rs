@@ -1,0 +1,34 @@
+//! What the tree builder sees of a light or a cluster: its bounds and its luminous intensity,
+//! and the size metric that decides which two clusters merge first.
+
+use crate::math::{Aabb, Cone};
+
+/// The bounds of a cluster.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClusterBounds {
+    /// Positions (omni, oriented) or travel directions (directional).
+    pub bbox: Aabb,
+    /// Normals (oriented lights); a zero-angle cone for other types.
+    pub cone: Cone,
+    /// Luminance of the total intensity; never negative.
+    pub intensity: f32,
+}
+
+impl ClusterBounds {
+    /// The bounds of the union of two clusters.
+    pub fn union(&self, o: &ClusterBounds) -> ClusterBounds {
+        ClusterBounds {
+            bbox: self.bbox.union(o.bbox),
+            cone: self.cone.union(o.cone),
+            intensity: self.intensity + o.intensity,
+        }
+    }
+
+    /// The size metric of Walter et al. 2005, section 4.1:
+    /// I * (alpha^2 + c^2 (1 - cos beta)^2), alpha the box diagonal, beta the cone half-angle,
+    /// `c2` = c^2 (the squared scene diagonal for oriented lights, 0 otherwise).
+    pub fn size(&self, c2: f32) -> f32 {
+        let angular = 1.0 - self.cone.half_angle.cos();
+        self.intensity * (self.bbox.diagonal_squared() + c2 * angular * angular)
+    }
+}

@@ -1,0 +1,11 @@
+//! Light trees (Walter et al. 2005, section 4): one binary tree per light type, built bottom-up
+//! by greedy agglomerative clustering, each node holding its cluster's total intensity,
+//! bounds and representative light.
+
+mod agglomerate;
+mod cluster;
+mod tree;
+
+pub use agglomerate::{agglomerate, agglomerate_exhaustive};
+pub use cluster::ClusterBounds;
+pub use tree::{LightKind, LightTree, LightTrees, Node, TreeSizes};

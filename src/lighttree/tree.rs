@@ -1,0 +1,273 @@
+//! The tree of one light type: nodes in one arena, leaves first (node i < n is light i), then
+//! the clusters in the order they were merged, the root last.
+
+use glam::Vec3;
+use serde::Serialize;
+
+use super::agglomerate::agglomerate;
+use super::cluster::ClusterBounds;
+use crate::color::luminance;
+use crate::lights::LightSet;
+use crate::math::{Aabb, Cone};
+use crate::sampling::{Rng, Stream};
+
+/// The three light types, as the trees and the bounds tell them apart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    /// G = 1 / d^2.
+    Omni,
+    /// G = cos / d^2.
+    Oriented,
+    /// G = 1; boxes bound travel directions.
+    Directional,
+}
+
+/// A node of a light tree: a light (leaf) or a cluster of lights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Node {
+    /// Total intensity of the cluster's lights, per channel (W/sr, or W/m^2 for directional).
+    pub intensity: Vec3,
+    /// Positions (omni, oriented) or travel directions (directional) of its lights.
+    pub bbox: Aabb,
+    /// Normals of its lights (oriented only).
+    pub cone: Cone,
+    /// Children, or `None` for a leaf.
+    pub children: Option<[u32; 2]>,
+    /// The representative: index of one of its lights in the type's light list.
+    pub light: u32,
+}
+
+/// The binary tree of one light type.
+#[derive(Clone, Debug)]
+pub struct LightTree {
+    /// The type of its lights.
+    pub kind: LightKind,
+    /// Leaves (one per light, in light order) then clusters; the root is last.
+    pub nodes: Vec<Node>,
+}
+
+impl LightTree {
+    /// Builds the tree over lights described by their leaf nodes. `c2` is the size metric's
+    /// squared scene diagonal (0 for omni and directional lights). Representatives: a cluster
+    /// takes the representative of one child with probability proportional to that child's
+    /// luminous intensity, drawn from `seed` and the node's index.
+    pub fn build(kind: LightKind, leaves: Vec<Node>, c2: f32, seed: u64) -> Option<LightTree> {
+        if leaves.is_empty() {
+            return None;
+        }
+        let bounds: Vec<ClusterBounds> = leaves
+            .iter()
+            .map(|l| ClusterBounds {
+                bbox: l.bbox,
+                cone: l.cone,
+                intensity: luminance(l.intensity).max(0.0),
+            })
+            .collect();
+        let merges = agglomerate(&bounds, c2);
+        let mut nodes = leaves;
+        nodes.reserve(merges.len());
+        for [a, b] in merges {
+            let (na, nb) = (nodes[a as usize], nodes[b as usize]);
+            let (la, lb) = (
+                luminance(na.intensity).max(0.0),
+                luminance(nb.intensity).max(0.0),
+            );
+            let index = nodes.len() as u64;
+            let u = Rng::new(seed, Stream::LightTree, &[kind as u64, index]).next_f32();
+            let p_a = if la + lb > 0.0 { la / (la + lb) } else { 0.5 };
+            nodes.push(Node {
+                intensity: na.intensity + nb.intensity,
+                bbox: na.bbox.union(nb.bbox),
+                cone: na.cone.union(nb.cone),
+                children: Some([a, b]),
+                light: if u < p_a { na.light } else { nb.light },
+            });
+        }
+        Some(LightTree { kind, nodes })
+    }
+
+    /// The root's index.
+    pub fn root(&self) -> u32 {
+        self.nodes.len() as u32 - 1
+    }
+}
+
+/// Sizes of the trees, for the statistics.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct TreeSizes {
+    /// Nodes of the omni tree (0: no tree).
+    pub omni: usize,
+    /// Nodes of the oriented tree.
+    pub oriented: usize,
+    /// Nodes of the directional tree.
+    pub directional: usize,
+}
+
+/// The trees of a scene; a type without lights has none.
+#[derive(Clone, Debug, Default)]
+pub struct LightTrees {
+    /// Omni lights.
+    pub omni: Option<LightTree>,
+    /// Oriented lights.
+    pub oriented: Option<LightTree>,
+    /// Directional lights.
+    pub directional: Option<LightTree>,
+}
+
+impl LightTrees {
+    /// Builds a tree for each light type present in `lights`.
+    pub fn build(lights: &LightSet, seed: u64) -> LightTrees {
+        let omni = lights
+            .omni
+            .iter()
+            .enumerate()
+            .map(|(i, l)| leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z), i))
+            .collect();
+        let oriented: Vec<Node> = lights
+            .oriented
+            .iter()
+            .enumerate()
+            .map(|(i, l)| leaf(l.intensity, Aabb::point(l.position), Cone::of(l.normal), i))
+            .collect();
+        let directional = lights
+            .directional
+            .iter()
+            .enumerate()
+            .map(|(i, l)| leaf(l.intensity, Aabb::point(l.direction), Cone::of(Vec3::Z), i))
+            .collect();
+        let c2 = oriented
+            .iter()
+            .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
+            .diagonal_squared();
+        let (omni, (oriented, directional)) = rayon::join(
+            || LightTree::build(LightKind::Omni, omni, 0.0, seed),
+            || {
+                rayon::join(
+                    || LightTree::build(LightKind::Oriented, oriented, c2, seed),
+                    || LightTree::build(LightKind::Directional, directional, 0.0, seed),
+                )
+            },
+        );
+        LightTrees {
+            omni,
+            oriented,
+            directional,
+        }
+    }
+
+    /// The trees that exist.
+    pub fn iter(&self) -> impl Iterator<Item = &LightTree> {
+        [&self.omni, &self.oriented, &self.directional]
+            .into_iter()
+            .flatten()
+    }
+
+    /// Node counts.
+    pub fn sizes(&self) -> TreeSizes {
+        let n = |t: &Option<LightTree>| t.as_ref().map_or(0, |t| t.nodes.len());
+        TreeSizes {
+            omni: n(&self.omni),
+            oriented: n(&self.oriented),
+            directional: n(&self.directional),
+        }
+    }
+}
+
+fn leaf(intensity: Vec3, bbox: Aabb, cone: Cone, light: usize) -> Node {
+    Node {
+        intensity,
+        bbox,
+        cone,
+        children: None,
+        light: light as u32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lights::{DirectionalLight, OmniLight, OrientedLight};
+
+    fn lights(n: usize) -> LightSet {
+        let mut rng = Rng::new(3, Stream::Camera, &[]);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+        let mut set = LightSet::default();
+        for _ in 0..n {
+            set.omni.push(OmniLight {
+                position: v() * 10.0,
+                intensity: v() * 1e3,
+            });
+            set.oriented.push(OrientedLight {
+                position: v() * 10.0,
+                normal: (v() - 0.5).normalize(),
+                intensity: v(),
+            });
+        }
+        set.directional.push(DirectionalLight {
+            direction: -Vec3::Y,
+            intensity: Vec3::ONE,
+        });
+        set
+    }
+
+    #[test]
+    fn cluster_intensity_is_the_sum_of_its_children_and_bounds_nest() {
+        let trees = LightTrees::build(&lights(2000), 1);
+        assert_eq!(trees.sizes().directional, 1);
+        for tree in trees.iter() {
+            let n = tree.nodes.len().div_ceil(2);
+            for (i, node) in tree.nodes.iter().enumerate() {
+                let Some([a, b]) = node.children else {
+                    assert!(i < n, "leaves come first");
+                    continue;
+                };
+                let (ca, cb) = (tree.nodes[a as usize], tree.nodes[b as usize]);
+                assert_eq!(node.intensity, ca.intensity + cb.intensity, "node {i}");
+                assert_eq!(node.bbox, ca.bbox.union(cb.bbox));
+                assert!(
+                    node.light == ca.light || node.light == cb.light,
+                    "the representative is a child's"
+                );
+            }
+            // The root holds every light: its intensity is the sum over all of them (to f32
+            // rounding of the different summation order).
+            let total: Vec3 = tree.nodes[..n].iter().map(|l| l.intensity).sum();
+            let root = tree.nodes[tree.root() as usize].intensity;
+            assert!((root - total).abs().max_element() <= 1e-4 * total.max_element());
+        }
+    }
+
+    #[test]
+    fn representatives_are_drawn_in_proportion_to_intensity() {
+        // Two lights, one three times brighter: over many seeds it represents the pair 3/4 of
+        // the time.
+        let mut set = LightSet::default();
+        set.omni.push(OmniLight {
+            position: Vec3::ZERO,
+            intensity: Vec3::splat(1.0),
+        });
+        set.omni.push(OmniLight {
+            position: Vec3::X,
+            intensity: Vec3::splat(3.0),
+        });
+        let n = 20_000;
+        let bright = (0..n)
+            .filter(|&s| LightTrees::build(&set, s).omni.unwrap().nodes[2].light == 1)
+            .count();
+        let f = bright as f64 / n as f64;
+        // Standard deviation sqrt(0.75 * 0.25 / n) = 0.003; 5 sigma.
+        assert!((f - 0.75).abs() < 0.015, "{f}");
+    }
+
+    #[test]
+    fn types_without_lights_have_no_tree() {
+        let mut set = LightSet::default();
+        set.omni.push(OmniLight {
+            position: Vec3::ZERO,
+            intensity: Vec3::ONE,
+        });
+        let trees = LightTrees::build(&set, 1);
+        assert!(trees.oriented.is_none() && trees.directional.is_none());
+        assert_eq!(trees.sizes().omni, 1);
+    }
+}
