@@ -25,6 +25,7 @@ fn cornell_box_brute(c: &mut Criterion) {
         threads: 0,
         selection: Selection::Full,
         progress: false,
+        cut: lightcuts::cuts::CutSettings::default(),
     };
     let shadow_rays = render(&prepared, &options)
         .expect("render")

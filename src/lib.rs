@@ -10,6 +10,7 @@
 
 pub mod cli;
 pub mod color;
+pub mod cuts;
 pub mod embree;
 pub mod error;
 pub mod image;

@@ -28,6 +28,7 @@ fn render_floor(width: u32, height: u32, lights: &str, occluder: bool) -> (Scene
         threads: 2,
         selection: Selection::Full,
         progress: false,
+        cut: lightcuts::cuts::CutSettings::default(),
     };
     let Pixels::Image(image) = render(&prepared, &options).unwrap().pixels else {
         panic!("full frame gives an image")

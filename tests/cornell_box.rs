@@ -42,6 +42,7 @@ fn render_subset(samples: u32, pixels: usize) -> lightcuts::image::PixelSamples 
         threads: 2,
         selection: Selection::Subset(pixels),
         progress: false,
+        cut: lightcuts::cuts::CutSettings::default(),
     };
     match render(&prepared, &options).unwrap().pixels {
         Pixels::Samples(s) => s,

@@ -46,6 +46,7 @@ fn render_textured(dir: &Dir) -> Vec<[f32; 3]> {
         threads: 1,
         selection: Selection::Full,
         progress: false,
+        cut: lightcuts::cuts::CutSettings::default(),
     };
     match render(&prepared, &options).unwrap().pixels {
         Pixels::Image(image) => image.pixels,

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::error::{Error, Result};
-use crate::image::{compare, read_samples};
+use crate::image::{
+    Scale, check_writable, compare, read_exr, read_samples, relative_errors, write_false_color,
+};
 
 /// Arguments of `lightcuts compare`.
 #[derive(Debug, Args)]
@@ -20,6 +22,10 @@ pub struct CompareArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Write the per-pixel relative error in false colour (log scale, 1e-4 to 1) here; the
+    /// reference must be an image (not a sparse pixel file).
+    #[arg(long, value_name = "FILE.png")]
+    pub heatmap: Option<PathBuf>,
 }
 
 /// Runs `compare`.
@@ -32,7 +38,27 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     }
     let reference = read_samples(&args.reference)?;
     let test = read_samples(&args.test)?;
+    if let Some(path) = &args.heatmap {
+        check_writable(path)?;
+    }
     let c = compare(&reference, &test, args.threshold).map_err(|m| Error::file(&args.test, m))?;
+    if let Some(path) = &args.heatmap {
+        let image = read_exr(&args.reference)
+            .map_err(|_| Error::Usage("--heatmap needs an EXR reference image".into()))?;
+        let errors = relative_errors(&reference, &test).map_err(|m| Error::file(&args.test, m))?;
+        let values: Vec<f32> = errors.iter().map(|&e| e as f32).collect();
+        write_false_color(
+            path,
+            image.width,
+            image.height,
+            &values,
+            Scale::Log {
+                min: 1e-4,
+                max: 1.0,
+            },
+            "relative error",
+        )?;
+    }
     if args.json {
         println!(
             "{}",

@@ -6,7 +6,7 @@ use std::time::Instant;
 use clap::Args;
 
 use crate::error::{Error, Result};
-use crate::image::{check_writable, write_exr, write_png, write_sparse};
+use crate::image::{Scale, check_writable, write_exr, write_false_color, write_png, write_sparse};
 use crate::render::{Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection, render};
 use crate::scene::{Method, Scene};
 
@@ -55,6 +55,30 @@ pub struct RenderArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Lightcuts error threshold, overriding `[render] threshold`.
+    #[arg(long)]
+    pub threshold: Option<f32>,
+    /// Lightcuts maximum cut size, overriding `[render] max_cut`.
+    #[arg(long)]
+    pub max_cut: Option<u32>,
+    /// Write an extra picture: `cut-size=FILE.png` (false colour of each pixel's mean cut
+    /// size, with its scale).
+    #[arg(long, value_name = "NAME=FILE.png", value_parser = parse_aov)]
+    pub aov: Vec<(Aov, PathBuf)>,
+}
+
+/// The extra pictures `--aov` can write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aov {
+    /// Mean cut size per pixel.
+    CutSize,
+}
+
+fn parse_aov(s: &str) -> std::result::Result<(Aov, PathBuf), String> {
+    match s.split_once('=') {
+        Some(("cut-size", path)) if !path.is_empty() => Ok((Aov::CutSize, PathBuf::from(path))),
+        _ => Err("expected cut-size=FILE.png".to_string()),
+    }
 }
 
 fn parse_crop(s: &str) -> std::result::Result<[u32; 4], String> {
@@ -97,9 +121,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             args.output.display()
         )));
     }
+    if args.pixels.is_some() && !args.aov.is_empty() {
+        return Err(Error::Usage(
+            "--aov needs an image; --pixels renders scattered pixels".into(),
+        ));
+    }
+    let aov_paths = args.aov.iter().map(|(_, p)| p);
     for path in std::iter::once(&args.output)
         .chain(&args.png)
         .chain(&args.stats)
+        .chain(aov_paths)
     {
         check_writable(path)?;
     }
@@ -125,12 +156,20 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 
     let threads = args.threads.unwrap_or(0);
     let prepared = Prepared::new(scene, threads)?;
+    if method == Method::Lightcuts {
+        // Built here so that the tree's time is not counted as render time.
+        prepared.trees();
+    }
+    let mut cut = prepared.scene.cut;
+    cut.threshold = args.threshold.unwrap_or(cut.threshold);
+    cut.max_cut = args.max_cut.unwrap_or(cut.max_cut);
     let options = RenderOptions {
         method,
         seed,
         threads,
         selection,
         progress: !args.quiet,
+        cut,
     };
     let output = render(&prepared, &options)?;
 
@@ -148,6 +187,25 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         Pixels::Samples(samples) => write_sparse(&args.output, samples)?,
     }
 
+    for (aov, path) in &args.aov {
+        match (aov, &output.pixels) {
+            (Aov::CutSize, Pixels::Image(image)) => {
+                let top = output.cut_sizes.iter().copied().fold(10.0f32, f32::max);
+                write_false_color(
+                    path,
+                    image.width,
+                    image.height,
+                    &output.cut_sizes,
+                    Scale::Log { min: 1.0, max: top },
+                    "cut size",
+                )?;
+            }
+            (_, Pixels::Samples(_)) => {
+                unreachable!("--aov with --pixels is refused before rendering")
+            }
+        }
+    }
+
     let film = prepared.scene.film;
     let c = output.counters;
     let stats = RenderStats {
@@ -161,16 +219,23 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         },
         threads: output.threads,
         seed,
+        threshold: cut.threshold,
+        max_cut: cut.max_cut,
         embree: crate::embree::EMBREE_MAJOR,
         triangles: prepared.scene.geometry.triangles.len(),
         lights: prepared.lights.counts(),
+        trees: prepared.tree_sizes(),
         eye_rays: c.eye_rays,
         shadow_rays: c.shadow_rays,
         shadow_rays_per_eye_ray: c.shadow_rays as f64 / c.eye_rays.max(1) as f64,
         shadow_rays_per_second: c.shadow_rays as f64 / output.seconds.max(1e-9),
+        avg_cut_size: c.cut_nodes as f64 / c.shading_points.max(1) as f64,
+        max_cut_size: c.max_cut,
+        nodes_visited_per_eye_ray: c.nodes_visited as f64 / c.eye_rays.max(1) as f64,
         seconds: Seconds {
             load: load_seconds,
             lights: prepared.lights_seconds,
+            tree: prepared.tree_seconds(),
             bvh: prepared.bvh_seconds,
             render: output.seconds,
             total: start.elapsed().as_secs_f64(),

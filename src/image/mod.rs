@@ -7,7 +7,7 @@ mod falsecolor;
 mod png_out;
 mod sparse;
 
-pub use compare::{Comparison, compare, luminance_floor};
+pub use compare::{Comparison, compare, luminance_floor, relative_errors};
 pub use exr_io::{read_exr, write_exr};
 pub use falsecolor::{Scale, write_false_color};
 pub use png_out::write_png;

@@ -5,7 +5,7 @@ use glam::Vec3;
 
 use super::Counters;
 use super::integrator::Integrator;
-use super::shading::ShadingPoint;
+use super::shading::{LightTerm, ShadingPoint};
 use crate::embree;
 use crate::lights::LightSet;
 
@@ -19,24 +19,26 @@ pub struct Brute<'a> {
 
 impl Integrator for Brute<'_> {
     fn radiance(&self, sp: &ShadingPoint, counters: &mut Counters) -> Vec3 {
+        let n = self.lights.len() as u64;
+        counters.record_cut(n, n);
         let mut sum = Vec3::ZERO;
-        let mut visible = |term: Option<(Vec3, embree::ShadowRay)>| {
-            if let Some((value, ray)) = term {
+        let mut visible = |term: LightTerm, intensity: Vec3| {
+            if let Some((mg, ray)) = term {
                 counters.shadow_rays += 1;
                 if !self.rays.occluded(&ray) {
-                    sum += value;
+                    sum += mg * intensity;
                 }
             }
         };
-        self.lights.omni.iter().for_each(|l| visible(sp.omni(l)));
-        self.lights
-            .oriented
-            .iter()
-            .for_each(|l| visible(sp.oriented(l)));
-        self.lights
-            .directional
-            .iter()
-            .for_each(|l| visible(sp.directional(l)));
+        for l in &self.lights.omni {
+            visible(sp.omni(l), l.intensity);
+        }
+        for l in &self.lights.oriented {
+            visible(sp.oriented(l), l.intensity);
+        }
+        for l in &self.lights.directional {
+            visible(sp.directional(l), l.intensity);
+        }
         sum
     }
 }

@@ -4,6 +4,7 @@
 
 mod brute;
 mod integrator;
+mod lightcuts;
 mod prepared;
 mod shading;
 mod stats;
@@ -16,10 +17,12 @@ use rayon::prelude::*;
 
 pub use brute::Brute;
 pub use integrator::Integrator;
+pub use lightcuts::Lightcuts;
 pub use prepared::Prepared;
 pub use shading::ShadingPoint;
 pub use stats::{Counters, RenderStats, Seconds};
 
+use crate::cuts::CutSettings;
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelSamples};
 use crate::sampling::{Rng, Stream, radical_inverse_base2};
@@ -58,6 +61,8 @@ pub struct RenderOptions {
     pub selection: Selection,
     /// Show a progress bar on stderr (only when it is a terminal).
     pub progress: bool,
+    /// Lightcuts' threshold and maximum cut.
+    pub cut: CutSettings,
 }
 
 /// Rendered pixel values.
@@ -74,6 +79,8 @@ pub enum Pixels {
 pub struct RenderOutput {
     /// The pixels.
     pub pixels: Pixels,
+    /// Mean cut size of each rendered pixel, in the order of the pixels.
+    pub cut_sizes: Vec<f32>,
     /// Work done.
     pub counters: Counters,
     /// Seconds spent rendering.
@@ -81,6 +88,9 @@ pub struct RenderOutput {
     /// Threads used.
     pub threads: usize,
 }
+
+/// A pixel's radiance and its mean cut size.
+type PixelValue = ([f32; 3], f32);
 
 /// Pixels a parallel task renders: a few rows of a small image, or part of a row.
 const CHUNK: usize = 256;
@@ -146,11 +156,17 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
             lights: &prepared.lights,
             rays: &prepared.rays,
         }),
+        Method::Lightcuts => Box::new(Lightcuts {
+            lights: &prepared.lights,
+            trees: prepared.trees(),
+            rays: &prepared.rays,
+            settings: options.cut,
+        }),
     };
     let bar = progress_bar(options.progress, pixels.len());
 
     let start = Instant::now();
-    let chunks: Vec<(Vec<[f32; 3]>, Counters)> = pool.install(|| {
+    let chunks: Vec<(Vec<PixelValue>, Counters)> = pool.install(|| {
         pixels
             .par_chunks(CHUNK)
             .map(|chunk| {
@@ -179,8 +195,12 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
 
     let mut counters = Counters::default();
     let mut values = Vec::with_capacity(pixels.len());
+    let mut cut_sizes = Vec::with_capacity(pixels.len());
     for (v, c) in chunks {
-        values.extend(v);
+        for (value, cut) in v {
+            values.push(value);
+            cut_sizes.push(cut);
+        }
         counters += c;
     }
     let (w, h) = (film.width as usize, film.height as usize);
@@ -215,13 +235,14 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
     };
     Ok(RenderOutput {
         pixels: out,
+        cut_sizes,
         counters,
         seconds,
         threads: pool.current_num_threads(),
     })
 }
 
-/// One pixel: the box-filtered mean of `spp` eye rays, through the centre for one ray, else
+/// One pixel and its mean cut size: the box-filtered mean of `spp` eye rays, through the centre for one ray, else
 /// at jittered Hammersley points (x stratified, y the radical inverse, both randomised per
 /// pixel) so that any spp is well stratified.
 fn pixel(
@@ -232,7 +253,8 @@ fn pixel(
     x: u32,
     y: u32,
     counters: &mut Counters,
-) -> [f32; 3] {
+) -> PixelValue {
+    let cut_nodes = counters.cut_nodes;
     let film = prepared.scene.film;
     let spp = film.spp;
     let mut rng = Rng::new(
@@ -255,10 +277,12 @@ fn pixel(
         counters.eye_rays += 1;
         if let Some(hit) = prepared.rays.intersect(&ray) {
             let sp = ShadingPoint::new(&prepared.scene, &ray, &hit);
+            counters.shading_points += 1;
             sum += sp.emitted() + integrator.radiance(&sp, counters);
         }
     }
-    (sum / spp as f32).to_array()
+    let cut = (counters.cut_nodes - cut_nodes) as f32 / spp as f32;
+    ((sum / spp as f32).to_array(), cut)
 }
 
 fn progress_bar(wanted: bool, total: usize) -> indicatif::ProgressBar {

@@ -1,11 +1,13 @@
-//! A scene made ready to render: every light as point lights, and Embree's scene built.
+//! A scene made ready to render: every light as point lights, Embree's scene built, and the
+//! light trees built the first time a method asks for them (brute force never does).
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 use crate::embree;
 use crate::error::Result;
 use crate::lights::{LightSet, area_lights};
+use crate::lighttree::LightTrees;
 use crate::scene::Scene;
 
 /// A scene with its point lights and its committed Embree scene.
@@ -20,6 +22,7 @@ pub struct Prepared {
     pub lights_seconds: f64,
     /// Seconds spent building Embree's acceleration structure.
     pub bvh_seconds: f64,
+    trees: OnceLock<(LightTrees, f64)>,
 }
 
 impl Prepared {
@@ -47,6 +50,29 @@ impl Prepared {
             rays,
             lights_seconds,
             bvh_seconds,
+            trees: OnceLock::new(),
         })
+    }
+
+    /// The light trees, built on first use (one per light type present).
+    pub fn trees(&self) -> &LightTrees {
+        &self
+            .trees
+            .get_or_init(|| {
+                let start = Instant::now();
+                let trees = LightTrees::build(&self.lights, self.scene.seed);
+                (trees, start.elapsed().as_secs_f64())
+            })
+            .0
+    }
+
+    /// Seconds spent building the light trees, if they were built.
+    pub fn tree_seconds(&self) -> f64 {
+        self.trees.get().map_or(0.0, |t| t.1)
+    }
+
+    /// Node counts of the trees, if they were built.
+    pub fn tree_sizes(&self) -> crate::lighttree::TreeSizes {
+        self.trees.get().map(|t| t.0.sizes()).unwrap_or_default()
     }
 }

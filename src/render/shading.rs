@@ -3,8 +3,10 @@
 
 use glam::Vec3;
 
+use crate::cuts::Receiver;
 use crate::embree::{Hit, Ray, ShadowRay};
-use crate::lights::{DirectionalLight, OmniLight, OrientedLight};
+use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
+use crate::lighttree::LightKind;
 use crate::scene::{Material, Scene};
 
 /// A point being shaded.
@@ -23,6 +25,9 @@ pub struct ShadingPoint<'a> {
     /// Whether the viewer sees the front side of the triangle (where emitters emit).
     pub front: bool,
 }
+
+/// M * G of one light toward a shading point, and the shadow ray deciding V.
+pub type LightTerm = Option<(Vec3, ShadowRay)>;
 
 impl<'a> ShadingPoint<'a> {
     /// The shading point of `hit` along `ray`.
@@ -56,6 +61,21 @@ impl<'a> ShadingPoint<'a> {
         }
     }
 
+    /// The receiver the bounds see: this one point.
+    pub fn receiver(&self) -> Receiver<'a> {
+        Receiver::point(self.p, self.n, self.wo, self.material, self.kd)
+    }
+
+    /// M * G of light `index` of `kind` in `lights`.
+    pub fn term(&self, lights: &LightSet, kind: LightKind, index: u32) -> LightTerm {
+        let i = index as usize;
+        match kind {
+            LightKind::Omni => self.omni(&lights.omni[i]),
+            LightKind::Oriented => self.oriented(&lights.oriented[i]),
+            LightKind::Directional => self.directional(&lights.directional[i]),
+        }
+    }
+
     /// The material term M = f_r(w_i, w_o) max(0, n . w_i) for unit `wi` toward the light.
     pub fn material_term(&self, wi: Vec3) -> Vec3 {
         let cos = self.n.dot(wi);
@@ -65,20 +85,21 @@ impl<'a> ShadingPoint<'a> {
         self.material.brdf(self.kd, self.n, wi, self.wo) * cos
     }
 
-    /// M * G * I of an omni light, and the shadow ray to it; `None` where it is exactly zero.
-    pub fn omni(&self, light: &OmniLight) -> Option<(Vec3, ShadowRay)> {
+    /// M * G of an omni light (per channel; times its intensity, its contribution if
+    /// visible), and the shadow ray to it; `None` where it is exactly zero.
+    pub fn omni(&self, light: &OmniLight) -> LightTerm {
         let d = light.position - self.p;
         let dist2 = d.length_squared();
         if dist2.is_nan() || dist2 <= 0.0 {
             return None;
         }
         let wi = d / dist2.sqrt();
-        let value = self.material_term(wi) * light.intensity / dist2;
-        nonzero(value).then(|| (value, ShadowRay::to_point(self.p, self.n, light.position)))
+        let mg = self.material_term(wi) / dist2;
+        nonzero(mg).then(|| (mg, ShadowRay::to_point(self.p, self.n, light.position)))
     }
 
-    /// M * G * I of an oriented light (cosine emitter), and the shadow ray to it.
-    pub fn oriented(&self, light: &OrientedLight) -> Option<(Vec3, ShadowRay)> {
+    /// M * G of an oriented light (cosine emitter), and the shadow ray to it.
+    pub fn oriented(&self, light: &OrientedLight) -> LightTerm {
         let d = light.position - self.p;
         let dist2 = d.length_squared();
         if dist2.is_nan() || dist2 <= 0.0 {
@@ -89,15 +110,15 @@ impl<'a> ShadingPoint<'a> {
         if emitter_cos <= 0.0 {
             return None;
         }
-        let value = self.material_term(wi) * light.intensity * (emitter_cos / dist2);
-        nonzero(value).then(|| (value, ShadowRay::to_point(self.p, self.n, light.position)))
+        let mg = self.material_term(wi) * (emitter_cos / dist2);
+        nonzero(mg).then(|| (mg, ShadowRay::to_point(self.p, self.n, light.position)))
     }
 
-    /// M * G * I of a directional light (G = 1), and the shadow ray toward it.
-    pub fn directional(&self, light: &DirectionalLight) -> Option<(Vec3, ShadowRay)> {
+    /// M * G of a directional light (G = 1), and the shadow ray toward it.
+    pub fn directional(&self, light: &DirectionalLight) -> LightTerm {
         let wi = -light.direction;
-        let value = self.material_term(wi) * light.intensity;
-        nonzero(value).then(|| (value, ShadowRay::to_direction(self.p, self.n, wi)))
+        let mg = self.material_term(wi);
+        nonzero(mg).then(|| (mg, ShadowRay::to_direction(self.p, self.n, wi)))
     }
 }
 

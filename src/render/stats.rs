@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use crate::lights::LightCounts;
+use crate::lighttree::TreeSizes;
 
 /// Integer work counters; summed per chunk of pixels, so their totals do not depend on the
 /// thread schedule.
@@ -10,14 +11,35 @@ use crate::lights::LightCounts;
 pub struct Counters {
     /// Eye rays traced.
     pub eye_rays: u64,
+    /// Eye rays that hit a surface and were shaded.
+    pub shading_points: u64,
     /// Shadow rays traced.
     pub shadow_rays: u64,
+    /// Clusters in the cuts, summed over shading points (brute force: every light).
+    pub cut_nodes: u64,
+    /// The largest cut.
+    pub max_cut: u64,
+    /// Light-tree nodes whose bound and estimate were computed.
+    pub nodes_visited: u64,
+}
+
+impl Counters {
+    /// Counts one shading point's cut.
+    pub fn record_cut(&mut self, size: u64, visited: u64) {
+        self.cut_nodes += size;
+        self.max_cut = self.max_cut.max(size);
+        self.nodes_visited += visited;
+    }
 }
 
 impl std::ops::AddAssign for Counters {
     fn add_assign(&mut self, o: Counters) {
         self.eye_rays += o.eye_rays;
+        self.shading_points += o.shading_points;
         self.shadow_rays += o.shadow_rays;
+        self.cut_nodes += o.cut_nodes;
+        self.max_cut = self.max_cut.max(o.max_cut);
+        self.nodes_visited += o.nodes_visited;
     }
 }
 
@@ -28,6 +50,8 @@ pub struct Seconds {
     pub load: f64,
     /// Converting lights to point lights.
     pub lights: f64,
+    /// Building the light trees (0 when the method needs none).
+    pub tree: f64,
     /// Building Embree's acceleration structure.
     pub bvh: f64,
     /// Rendering the pixels.
@@ -53,12 +77,18 @@ pub struct RenderStats {
     pub threads: usize,
     /// The seed.
     pub seed: u64,
+    /// Lightcuts error threshold (relative).
+    pub threshold: f32,
+    /// Lightcuts maximum cut size.
+    pub max_cut: u32,
     /// Embree major version.
     pub embree: u32,
     /// Triangles in the scene.
     pub triangles: usize,
     /// Point lights by type.
     pub lights: LightCounts,
+    /// Light-tree nodes by type (all 0 when the method builds no trees).
+    pub trees: TreeSizes,
     /// Eye rays traced.
     pub eye_rays: u64,
     /// Shadow rays traced.
@@ -67,6 +97,12 @@ pub struct RenderStats {
     pub shadow_rays_per_eye_ray: f64,
     /// Shadow rays per second of render time.
     pub shadow_rays_per_second: f64,
+    /// Mean clusters in a shading point's cut (brute force: the number of lights).
+    pub avg_cut_size: f64,
+    /// The largest cut.
+    pub max_cut_size: u64,
+    /// Light-tree nodes evaluated per eye ray.
+    pub nodes_visited_per_eye_ray: f64,
     /// Phase timings.
     pub seconds: Seconds,
 }

@@ -194,6 +194,20 @@ pub struct RenderSection {
     /// Seed of every random number of the render.
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// Lightcuts: refine while a cluster's error bound exceeds this fraction of the estimate.
+    #[serde(default = "default_threshold")]
+    pub threshold: Spanned<f32>,
+    /// Lightcuts: the largest cut.
+    #[serde(default = "default_max_cut")]
+    pub max_cut: Spanned<u32>,
+}
+
+fn default_threshold() -> Spanned<f32> {
+    Spanned::new(0..0, 0.02)
+}
+
+fn default_max_cut() -> Spanned<u32> {
+    Spanned::new(0..0, 1000)
 }
 
 fn default_seed() -> u64 {
@@ -205,6 +219,8 @@ impl Default for RenderSection {
         RenderSection {
             method: Method::default(),
             seed: default_seed(),
+            threshold: default_threshold(),
+            max_cut: default_max_cut(),
         }
     }
 }
@@ -216,6 +232,8 @@ pub enum Method {
     /// Exact: every light, one shadow ray each.
     #[default]
     Brute,
+    /// Lightcuts: a cut through the light trees per shading point.
+    Lightcuts,
 }
 
 impl Method {
@@ -223,6 +241,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Brute => "brute",
+            Method::Lightcuts => "lightcuts",
         }
     }
 }

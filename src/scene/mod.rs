@@ -19,6 +19,7 @@ pub use geometry::Geometry;
 pub use material::{Lobe, Material};
 pub use texture::Texture;
 
+use crate::cuts::CutSettings;
 use crate::error::{Error, Result};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
 use file::{LightSection, MaterialSection, spanned_error};
@@ -71,6 +72,8 @@ pub struct Scene {
     pub method: Method,
     /// `[render] seed`.
     pub seed: u64,
+    /// `[render] threshold` and `max_cut`.
+    pub cut: CutSettings,
 }
 
 /// Albedo of faces that have no material at all.
@@ -250,6 +253,24 @@ impl Scene {
             }
         }
 
+        let (threshold, max_cut) = (&file.render.threshold, &file.render.max_cut);
+        if !(threshold.get_ref().is_finite() && *threshold.get_ref() >= 0.0) {
+            return Err(at(
+                threshold.span(),
+                "[render] threshold must be a finite number >= 0".into(),
+            ));
+        }
+        if *max_cut.get_ref() == 0 {
+            return Err(at(
+                max_cut.span(),
+                "[render] max_cut must be at least 1".into(),
+            ));
+        }
+        let cut = CutSettings {
+            threshold: *threshold.get_ref(),
+            max_cut: *max_cut.get_ref(),
+        };
+
         Ok(Scene {
             path: path.to_path_buf(),
             film,
@@ -261,6 +282,7 @@ impl Scene {
             area_light_samples: file.area_lights.samples,
             method: file.render.method,
             seed: file.render.seed,
+            cut,
         })
     }
 

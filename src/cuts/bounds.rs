@@ -1,0 +1,584 @@
+//! Upper bounds on the material term M and the geometric term G over every light of a
+//! cluster (Walter et al. 2005, section 4.2; our notes section 2). The receiver may be one
+//! shading point or a box of points with cones of normals and view directions (a gather
+//! cluster of multidimensional lightcuts), so that the same code serves both.
+//!
+//! Every bound is an upper bound of the exact value for every (receiver point, normal, view
+//! direction, light) the arguments allow, and never NaN; the property tests check it.
+
+use std::f32::consts::PI;
+
+use glam::Vec3;
+
+use crate::color::luminance;
+use crate::lighttree::{LightKind, Node};
+use crate::math::{Aabb, Cone, angle_between};
+use crate::scene::{Lobe, Material};
+
+/// What receives light: points in `bbox`, with unit normals in `normal` and unit directions
+/// toward the viewer in `view`, of one material with diffuse reflectance at most `kd`.
+#[derive(Clone, Copy, Debug)]
+pub struct Receiver<'a> {
+    /// Positions.
+    pub bbox: Aabb,
+    /// Normals (turned to the viewer's side).
+    pub normal: Cone,
+    /// Directions toward the viewer.
+    pub view: Cone,
+    /// The material.
+    pub material: &'a Material,
+    /// Upper bound of the diffuse reflectance (texture applied), per channel.
+    pub kd: Vec3,
+}
+
+impl<'a> Receiver<'a> {
+    /// One shading point.
+    pub fn point(p: Vec3, n: Vec3, wo: Vec3, material: &'a Material, kd: Vec3) -> Receiver<'a> {
+        Receiver {
+            bbox: Aabb::point(p),
+            normal: Cone::of(n),
+            view: Cone::of(wo),
+            material,
+            kd,
+        }
+    }
+}
+
+/// An orthonormal basis (x, y) completing unit `z`.
+fn frame(z: Vec3) -> (Vec3, Vec3) {
+    let x = z.any_orthonormal_vector();
+    (x, z.cross(x))
+}
+
+/// The largest cos(angle(z, v)) for v in a box given in a frame where z is the third axis,
+/// signed (negative when every v is more than 90 degrees from z). The box must not contain
+/// the origin.
+fn max_signed_cos(lo: Vec3, hi: Vec3) -> f32 {
+    let min_abs = |a: f32, b: f32| {
+        if a <= 0.0 && b >= 0.0 {
+            0.0
+        } else {
+            a.abs().min(b.abs())
+        }
+    };
+    let max_abs = |a: f32, b: f32| a.abs().max(b.abs());
+    let z = hi.z;
+    // z / |v| grows with z and, for z > 0, falls as the lateral part grows; for z <= 0 it is
+    // nearest 0 with the largest lateral part.
+    let lateral2 = if z > 0.0 {
+        min_abs(lo.x, hi.x).powi(2) + min_abs(lo.y, hi.y).powi(2)
+    } else {
+        max_abs(lo.x, hi.x).powi(2) + max_abs(lo.y, hi.y).powi(2)
+    };
+    let len = (z * z + lateral2).sqrt();
+    if len > 0.0 {
+        (z / len).clamp(-1.0, 1.0)
+    } else {
+        1.0
+    }
+}
+
+/// The box `v` in the frame of unit `z`, grown by the rounding error of the rotation.
+fn rotated(v: Aabb, z: Vec3) -> (Vec3, Vec3) {
+    let (x, y) = frame(z);
+    let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+    let mut scale = 0.0f32;
+    for c in v.corners() {
+        let r = Vec3::new(c.dot(x), c.dot(y), c.dot(z));
+        lo = lo.min(r);
+        hi = hi.max(r);
+        scale = scale.max(c.abs().max_element());
+    }
+    // A few float ulps of the largest coordinate, so that a vector exactly at 90 degrees is
+    // never rotated to just below the horizon.
+    let eps = scale * 4.0 * f32::EPSILON;
+    (lo - eps, hi + eps)
+}
+
+/// Upper bound of max(0, cos(angle(a, v))) over unit axes a in `axes` and vectors v in the
+/// box `v` (notes section 2: rotate so that the axis is +z, then bound over the rotated box;
+/// a cone of axes of half-angle beta lowers the angle by at most beta).
+pub fn cos_bound(axes: Cone, v: Aabb) -> f32 {
+    if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
+        return 1.0;
+    }
+    let (lo, hi) = rotated(v, axes.axis);
+    if lo.cmple(Vec3::ZERO).all() && hi.cmpge(Vec3::ZERO).all() {
+        return 1.0;
+    }
+    let c = max_signed_cos(lo, hi);
+    if axes.half_angle == 0.0 {
+        return c.max(0.0);
+    }
+    let theta = c.acos() - axes.half_angle;
+    if theta <= 0.0 {
+        1.0
+    } else if theta >= PI / 2.0 {
+        0.0
+    } else {
+        // acos near 1 loses precision: pad the cosine by a relative 1e-5.
+        (theta.cos() * (1.0 + 1e-5)).min(1.0)
+    }
+}
+
+/// Bounds, per component, of v / |v| over the box `v`: the box of the unit directions of
+/// its vectors.
+pub fn unit_box(v: Aabb) -> Aabb {
+    if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
+        return Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::ONE,
+        };
+    }
+    let mut out = Aabb {
+        min: Vec3::ZERO,
+        max: Vec3::ZERO,
+    };
+    for i in 0..3 {
+        let e = Vec3::AXES[i];
+        let hi = rotated(v, e);
+        let lo = rotated(v, -e);
+        out.max[i] = max_signed_cos(hi.0, hi.1);
+        out.min[i] = -max_signed_cos(lo.0, lo.1);
+    }
+    out
+}
+
+/// Bounds, per component, of the unit vectors of a cone.
+fn cone_box(c: Cone) -> Aabb {
+    let mut out = Aabb {
+        min: Vec3::ZERO,
+        max: Vec3::ZERO,
+    };
+    for i in 0..3 {
+        let theta = angle_between(c.axis, Vec3::AXES[i]);
+        out.max[i] = if theta <= c.half_angle {
+            1.0
+        } else {
+            (theta - c.half_angle).cos()
+        };
+        out.min[i] = if theta + c.half_angle >= PI {
+            -1.0
+        } else {
+            (theta + c.half_angle).cos()
+        };
+    }
+    // Pad by float error.
+    Aabb {
+        min: out.min - 1e-6,
+        max: out.max + 1e-6,
+    }
+}
+
+/// The box of directions from the receiver toward the cluster's lights (unnormalised for
+/// positional lights; for directional ones, the negated travel directions).
+fn toward_lights(kind: LightKind, receiver: &Receiver, node: &Node) -> Aabb {
+    match kind {
+        LightKind::Omni | LightKind::Oriented => node.bbox.minus(receiver.bbox),
+        LightKind::Directional => Aabb {
+            min: -node.bbox.max,
+            max: -node.bbox.min,
+        },
+    }
+}
+
+/// Upper bound of G over the cluster: 1 / d_min^2 (omni), cos_ub / d_min^2 (oriented), 1
+/// (directional); infinite when the receiver touches the cluster's box.
+pub fn geometric_bound(kind: LightKind, receiver: &Receiver, node: &Node) -> f32 {
+    let d2 = || receiver.bbox.distance_squared(node.bbox);
+    match kind {
+        LightKind::Directional => 1.0,
+        LightKind::Omni => {
+            let d2 = d2();
+            if d2 > 0.0 { 1.0 / d2 } else { f32::INFINITY }
+        }
+        LightKind::Oriented => {
+            let cos = cos_bound(node.cone, receiver.bbox.minus(node.bbox));
+            if cos == 0.0 {
+                return 0.0;
+            }
+            let d2 = d2();
+            if d2 > 0.0 { cos / d2 } else { f32::INFINITY }
+        }
+    }
+}
+
+/// Upper bound of M = f_r(w_i, w_o) max(0, n . w_i), per channel, over every w_i in the box
+/// `toward` (unnormalised directions toward the lights) and every normal and view direction
+/// of the receiver.
+pub fn material_bound(receiver: &Receiver, toward: Aabb) -> Vec3 {
+    let cos_i = cos_bound(receiver.normal, toward);
+    if cos_i == 0.0 {
+        return Vec3::ZERO;
+    }
+    let diffuse = receiver.kd * (cos_i / PI);
+    match receiver.material.lobe {
+        Lobe::None => diffuse,
+        Lobe::Phong { ks, exponent } => {
+            // The mirror direction of w_o about n turns by twice the normal's deviation and by
+            // the view direction's.
+            let (n, wo) = (receiver.normal.axis, receiver.view.axis);
+            let mirror = (2.0 * n.dot(wo) * n - wo).normalize_or_zero();
+            if mirror == Vec3::ZERO {
+                return diffuse + ks * ((exponent + 2.0) / (2.0 * PI) * cos_i);
+            }
+            let half = (2.0 * receiver.normal.half_angle + receiver.view.half_angle).min(PI);
+            let cos_alpha = cos_bound(
+                Cone {
+                    axis: mirror,
+                    half_angle: half,
+                },
+                toward,
+            );
+            diffuse + ks * ((exponent + 2.0) / (2.0 * PI) * cos_alpha.powf(exponent) * cos_i)
+        }
+        Lobe::Ward { ks, alpha } => {
+            // M_spec = ks exp(-tan^2 theta_h / a^2) sqrt(cos_i) / (4 pi a^2 sqrt(cos_o)).
+            let exact_view = receiver.normal.half_angle == 0.0 && receiver.view.half_angle == 0.0;
+            let view_angle = (angle_between(receiver.normal.axis, receiver.view.axis)
+                + receiver.normal.half_angle
+                + receiver.view.half_angle)
+                .min(PI);
+            let cos_o = if exact_view {
+                receiver.normal.axis.dot(receiver.view.axis)
+            } else {
+                view_angle.cos()
+            };
+            if cos_o <= 0.0 {
+                // The BRDF has no specular part for a view at or below the horizon; with cones
+                // of directions, a view that may be grazing has no finite bound.
+                return if exact_view { diffuse } else { Vec3::INFINITY };
+            }
+            // Half vectors are sums of a unit w_i and a unit w_o: bound them by a box.
+            let views = if exact_view {
+                Aabb::point(receiver.view.axis)
+            } else {
+                cone_box(receiver.view)
+            };
+            let units = unit_box(toward);
+            let halves = Aabb {
+                min: units.min + views.min,
+                max: units.max + views.max,
+            };
+            let cos_h = cos_bound(receiver.normal, halves);
+            let lobe = if cos_h <= 0.0 {
+                0.0
+            } else {
+                let cos2 = cos_h * cos_h;
+                (-(1.0 - cos2) / (cos2 * alpha * alpha)).exp()
+            };
+            diffuse + ks * (lobe * cos_i.sqrt() / (4.0 * PI * alpha * alpha * cos_o.sqrt()))
+        }
+    }
+}
+
+/// The cluster's error bound M_ub * G_ub * I (luminance): what the cut selection compares
+/// with the threshold; 0 when the cluster cannot contribute.
+pub fn cluster_bound(kind: LightKind, receiver: &Receiver, node: &Node) -> f32 {
+    let g = geometric_bound(kind, receiver, node);
+    if g == 0.0 {
+        return 0.0;
+    }
+    let m = material_bound(receiver, toward_lights(kind, receiver, node));
+    // A channel without intensity contributes nothing, even where M has no finite bound.
+    let mi = Vec3::select(
+        node.intensity.cmpgt(Vec3::ZERO),
+        m * node.intensity,
+        Vec3::ZERO,
+    );
+    if mi.max_element() == 0.0 {
+        return 0.0;
+    }
+    luminance(mi) * g
+}
+
+#[cfg(test)]
+mod tests {
+    //! Property tests: every bound is at least the exact value it bounds, for random clusters
+    //! and receivers (degenerate boxes, coincident lights, receivers touching or inside the
+    //! box, grazing and exactly perpendicular directions, intensities from 1e-20 to 1e20), and
+    //! never NaN. The exact values are computed in f32 like the renderer's, so a bound may be
+    //! exceeded by float rounding only: `SLACK` relative.
+
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+
+    use super::*;
+    use crate::sampling::{Rng, Stream};
+
+    const CASES: u32 = 100_000;
+    const SLACK: f32 = 1e-4;
+
+    fn config(seed: u64) -> Config {
+        Config {
+            cases: CASES,
+            rng_seed: RngSeed::Fixed(seed),
+            failure_persistence: None,
+            ..Config::default()
+        }
+    }
+
+    /// Random geometry from one proptest-drawn seed.
+    struct Gen(Rng);
+
+    impl Gen {
+        fn new(seed: u64) -> Gen {
+            Gen(Rng::new(seed, Stream::Camera, &[0xb0]))
+        }
+        fn f(&mut self) -> f32 {
+            self.0.next_f32()
+        }
+        fn chance(&mut self, p: f32) -> bool {
+            self.f() < p
+        }
+        fn unit(&mut self) -> Vec3 {
+            // Axis-aligned directions now and then: exactly perpendicular cases.
+            if self.chance(0.2) {
+                let i = self.0.below(3) as usize;
+                return Vec3::AXES[i] * if self.chance(0.5) { 1.0 } else { -1.0 };
+            }
+            let z = 2.0 * self.f() - 1.0;
+            let phi = 2.0 * PI * self.f();
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            Vec3::new(r * phi.cos(), r * phi.sin(), z)
+        }
+        fn point(&mut self) -> Vec3 {
+            // Small integer coordinates often, so that points coincide and lie in planes.
+            if self.chance(0.3) {
+                Vec3::new(
+                    self.0.below(3) as f32,
+                    self.0.below(3) as f32,
+                    self.0.below(3) as f32,
+                )
+            } else {
+                (Vec3::new(self.f(), self.f(), self.f()) - 0.5) * 4.0
+            }
+        }
+        fn boxed(&mut self) -> Aabb {
+            let a = self.point();
+            if self.chance(0.3) {
+                return Aabb::point(a);
+            }
+            let b = self.point();
+            Aabb::point(a).union(Aabb::point(b))
+        }
+        fn inside(&mut self, b: Aabb) -> Vec3 {
+            let t = Vec3::new(self.f(), self.f(), self.f());
+            // Corners and faces as well as the interior.
+            let t = if self.chance(0.3) { t.round() } else { t };
+            b.min + (b.max - b.min) * t
+        }
+        fn cone(&mut self) -> Cone {
+            let half = if self.chance(0.4) {
+                0.0
+            } else {
+                self.f() * self.f() * PI
+            };
+            Cone {
+                axis: self.unit(),
+                half_angle: half,
+            }
+        }
+        /// A unit vector in the cone: the axis, a boundary direction, or one between.
+        fn in_cone(&mut self, c: Cone) -> Vec3 {
+            if c.half_angle == 0.0 || self.chance(0.2) {
+                return c.axis;
+            }
+            let t = c.axis.any_orthonormal_vector();
+            let phi = 2.0 * PI * self.f();
+            let side = t * phi.cos() + c.axis.cross(t) * phi.sin();
+            let angle = c.half_angle * if self.chance(0.3) { 0.999 } else { self.f() };
+            (c.axis * angle.cos() + side * angle.sin()).normalize()
+        }
+        fn intensity(&mut self) -> Vec3 {
+            let e = |g: &mut Gen| {
+                if g.chance(0.1) {
+                    0.0
+                } else {
+                    10f32.powf(g.f() * 40.0 - 20.0)
+                }
+            };
+            Vec3::new(e(self), e(self), e(self))
+        }
+        fn material(&mut self) -> Material {
+            let kd = Vec3::new(self.f(), self.f(), self.f());
+            let ks = Vec3::new(self.f(), self.f(), self.f());
+            let lobe = match self.0.below(3) {
+                0 => Lobe::None,
+                1 => Lobe::Phong {
+                    ks,
+                    exponent: if self.chance(0.2) {
+                        0.0
+                    } else {
+                        10f32.powf(self.f() * 3.0)
+                    },
+                },
+                _ => Lobe::Ward {
+                    ks,
+                    alpha: 0.02 + self.f() * 0.6,
+                },
+            };
+            Material {
+                lobe,
+                ..Material::diffuse("m", kd)
+            }
+        }
+    }
+
+    /// A random light of `kind`: (position or travel direction, normal, intensity).
+    fn light(g: &mut Gen, kind: LightKind) -> (Vec3, Vec3, Vec3) {
+        let p = if kind == LightKind::Directional {
+            g.unit()
+        } else {
+            g.point()
+        };
+        (p, g.unit(), g.intensity())
+    }
+
+    fn node_of(lights: &[(Vec3, Vec3, Vec3)]) -> Node {
+        let mut n = Node {
+            intensity: Vec3::ZERO,
+            bbox: Aabb::EMPTY,
+            cone: Cone::of(lights[0].1),
+            children: Some([0, 0]),
+            light: 0,
+        };
+        for l in lights {
+            n.intensity += l.2;
+            n.bbox = n.bbox.union(Aabb::point(l.0));
+            n.cone = n.cone.union(Cone::of(l.1));
+        }
+        n
+    }
+
+    /// Exact G of one light at x.
+    fn exact_g(kind: LightKind, x: Vec3, l: &(Vec3, Vec3, Vec3)) -> (Vec3, f32) {
+        match kind {
+            LightKind::Directional => (-l.0, 1.0),
+            LightKind::Omni => {
+                let d = l.0 - x;
+                (d, 1.0 / d.length_squared())
+            }
+            LightKind::Oriented => {
+                let d = l.0 - x;
+                let cos = l.1.dot(-d.normalize_or_zero()).max(0.0);
+                (
+                    d,
+                    if cos == 0.0 {
+                        0.0
+                    } else {
+                        cos / d.length_squared()
+                    },
+                )
+            }
+        }
+    }
+
+    fn kind_of(i: u64) -> LightKind {
+        [LightKind::Omni, LightKind::Oriented, LightKind::Directional][i as usize % 3]
+    }
+
+    proptest! {
+        #![proptest_config(config(1))]
+        #[test]
+        fn cos_bound_is_conservative(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let (axes, v) = (g.cone(), g.boxed());
+            let bound = cos_bound(axes, v);
+            prop_assert!(!bound.is_nan() && (0.0..=1.0).contains(&bound));
+            for _ in 0..8 {
+                let (a, w) = (g.in_cone(axes), g.inside(v));
+                if w == Vec3::ZERO { continue; }
+                let exact = a.dot(w.normalize()).max(0.0);
+                prop_assert!(exact <= bound * (1.0 + SLACK) + 1e-6, "axes {axes:?} box {v:?}: cos {exact} > bound {bound} (a {a}, w {w})");
+            }
+        }
+
+        #[test]
+        fn unit_box_holds_every_direction(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let v = g.boxed();
+            let u = unit_box(v);
+            prop_assert!(!u.min.is_nan() && !u.max.is_nan());
+            for _ in 0..8 {
+                let w = g.inside(v);
+                if w == Vec3::ZERO { continue; }
+                let d = w.normalize();
+                prop_assert!(d.cmpge(u.min - 1e-6).all() && d.cmple(u.max + 1e-6).all(), "box {v:?}: {d} outside {u:?}");
+            }
+        }
+
+        #[test]
+        fn geometric_bound_is_conservative(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let kind = kind_of(g.0.next_u64());
+            let material = g.material();
+            let (rbox, ncone, vcone) = (g.boxed(), g.cone(), g.cone());
+            let receiver = Receiver { bbox: rbox, normal: ncone, view: vcone, material: &material, kd: material.kd };
+            let count = 1 + g.0.below(4) as usize;
+            let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
+            let node = node_of(&lights);
+            let bound = geometric_bound(kind, &receiver, &node);
+            prop_assert!(!bound.is_nan() && bound >= 0.0);
+            for _ in 0..4 {
+                let x = g.inside(rbox);
+                for l in &lights {
+                    let (_, exact) = exact_g(kind, x, l);
+                    if exact.is_finite() {
+                        prop_assert!(exact <= bound * (1.0 + SLACK), "{kind:?}: G {exact} > bound {bound} at {x}, light {l:?}, node {node:?}");
+                    }
+                }
+            }
+        }
+
+        #[test]
+        fn material_bound_is_conservative(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let kind = kind_of(g.0.next_u64());
+            let material = g.material();
+            let (rbox, ncone, vcone) = (g.boxed(), g.cone(), g.cone());
+            let receiver = Receiver { bbox: rbox, normal: ncone, view: vcone, material: &material, kd: material.kd };
+            let count = 1 + g.0.below(4) as usize;
+            let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
+            let node = node_of(&lights);
+            let bound = material_bound(&receiver, toward_lights(kind, &receiver, &node));
+            prop_assert!(!bound.is_nan());
+            for _ in 0..4 {
+                let (x, n, wo) = (g.inside(rbox), g.in_cone(ncone), g.in_cone(vcone));
+                for l in &lights {
+                    let (d, _) = exact_g(kind, x, l);
+                    if d == Vec3::ZERO { continue; }
+                    let exact = material.brdf(material.kd, n, d.normalize(), wo) * n.dot(d.normalize()).max(0.0);
+                    prop_assert!(exact.cmple(bound * (1.0 + SLACK) + 1e-6).all(), "{:?}: M {exact} > bound {bound}; n {n} wo {wo} wi {} receiver {receiver:?}", material.lobe, d.normalize());
+                }
+            }
+        }
+
+        #[test]
+        fn cluster_bound_is_conservative_for_the_sum(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let kind = kind_of(g.0.next_u64());
+            let material = g.material();
+            // A shading point, as the renderer uses the bound: normal facing the viewer.
+            let (x, mut n, wo) = (g.point(), g.unit(), g.unit());
+            if n.dot(wo) < 0.0 { n = -n; }
+            let receiver = Receiver::point(x, n, wo, &material, material.kd);
+            let count = 1 + g.0.below(6) as usize;
+            let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
+            let node = node_of(&lights);
+            let bound = cluster_bound(kind, &receiver, &node);
+            prop_assert!(!bound.is_nan() && bound >= 0.0);
+            let mut exact = 0.0f64;
+            for l in &lights {
+                let (d, geo) = exact_g(kind, x, l);
+                if d == Vec3::ZERO { continue; }
+                let wi = d.normalize();
+                let m = material.brdf(material.kd, n, wi, wo) * n.dot(wi).max(0.0);
+                exact += (luminance(m * l.2) * geo) as f64;
+            }
+            if exact.is_finite() {
+                prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?} {:?}: sum {exact} > bound {bound}", material.lobe);
+            }
+        }
+    }
+}

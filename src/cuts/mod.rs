@@ -1,0 +1,9 @@
+//! Lightcuts proper: conservative error bounds of a light cluster at a receiver, and the
+//! cut selection that refines the light trees until every cluster's bound is below a fraction
+//! of the estimate (Walter et al. 2005, sections 4.2 and 4.3).
+
+mod bounds;
+mod cut;
+
+pub use bounds::{Receiver, cluster_bound, cos_bound, geometric_bound, material_bound, unit_box};
+pub use cut::{CutSettings, CutStats, select_cut};

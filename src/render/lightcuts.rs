@@ -1,0 +1,50 @@
+//! The Lightcuts integrator (Walter et al. 2005): at each shading point, a cut through the
+//! light trees refined until every cluster's error bound is below the threshold times the
+//! estimate.
+
+use glam::Vec3;
+
+use super::Counters;
+use super::integrator::Integrator;
+use super::shading::ShadingPoint;
+use crate::cuts::{CutSettings, select_cut};
+use crate::embree;
+use crate::lights::LightSet;
+use crate::lighttree::LightTrees;
+
+/// Lightcuts over per-type light trees.
+pub struct Lightcuts<'a> {
+    /// The lights the trees index.
+    pub lights: &'a LightSet,
+    /// One tree per light type present.
+    pub trees: &'a LightTrees,
+    /// Answers the shadow rays.
+    pub rays: &'a embree::Scene,
+    /// Threshold and maximum cut size.
+    pub settings: CutSettings,
+}
+
+impl Integrator for Lightcuts<'_> {
+    fn radiance(&self, sp: &ShadingPoint, counters: &mut Counters) -> Vec3 {
+        let mut shadow_rays = 0;
+        let (radiance, cut) = select_cut(
+            self.trees,
+            &sp.receiver(),
+            self.settings,
+            |kind, light| match sp.term(self.lights, kind, light) {
+                Some((mg, ray)) => {
+                    shadow_rays += 1;
+                    if self.rays.occluded(&ray) {
+                        Vec3::ZERO
+                    } else {
+                        mg
+                    }
+                }
+                None => Vec3::ZERO,
+            },
+        );
+        counters.shadow_rays += shadow_rays;
+        counters.record_cut(cut.size as u64, cut.nodes_visited as u64);
+        radiance
+    }
+}
