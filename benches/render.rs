@@ -1,5 +1,5 @@
 //! Whole renders, timed by criterion: the Cornell box at 320 x 240 with 4608 area-light
-//! samples by brute force (the foundation's reference figure in docs/benchmarks.md).
+//! samples by brute force and by lightcuts at threshold 0.02 (docs/benchmarks.md).
 //!
 //! `cargo bench --bench render`; criterion reports the time per render and, as throughput,
 //! shadow rays per second.
@@ -7,6 +7,7 @@
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use lightcuts::cuts::CutSettings;
 use lightcuts::render::{Prepared, RenderOptions, Selection, render};
 use lightcuts::scene::{Method, Scene};
 
@@ -41,5 +42,37 @@ fn cornell_box_brute(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cornell_box_brute);
+fn cornell_box_lightcuts(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box/scene.toml");
+    let mut scene = Scene::load(&path).expect("the Cornell box loads");
+    (
+        scene.film.width,
+        scene.film.height,
+        scene.area_light_samples,
+    ) = (320, 240, 4608);
+    let prepared = Prepared::new(scene, 0).expect("the Cornell box prepares");
+    prepared.trees();
+    let options = RenderOptions {
+        method: Method::Lightcuts,
+        seed: 1,
+        threads: 0,
+        selection: Selection::Full,
+        progress: false,
+        cut: CutSettings::default(),
+    };
+    let shadow_rays = render(&prepared, &options)
+        .expect("render")
+        .counters
+        .shadow_rays;
+
+    let mut group = c.benchmark_group("lightcuts");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(shadow_rays));
+    group.bench_function("cornell-box-320x240-4608", |b| {
+        b.iter(|| render(&prepared, &options).expect("render"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, cornell_box_brute, cornell_box_lightcuts);
 criterion_main!(benches);

@@ -247,4 +247,46 @@ fn bad_command_line_values_are_usage_errors() {
     fails(&["render", &s, "-o", out, "--threads", "0"]);
     fails(&["render", &s, "-o", out, "--pixels", "3"]);
     fails(&["render", &s, "-o", out, "--method", "magic"]);
+    fails(&[
+        "render",
+        &s,
+        "-o",
+        out,
+        "--method",
+        "lightcuts",
+        "--threshold",
+        "-0.1",
+    ]);
+    fails(&[
+        "render",
+        &s,
+        "-o",
+        out,
+        "--method",
+        "lightcuts",
+        "--max-cut",
+        "0",
+    ]);
+    fails(&["render", &s, "-o", out, "--aov", "depth=x.png"]);
+    let err = fails(&[
+        "render",
+        &s,
+        "-o",
+        dir.path("o.sparse").to_str().unwrap(),
+        "--pixels",
+        "3",
+        "--aov",
+        "cut-size=x.png",
+    ]);
+    assert!(err.contains("--aov"), "{err}");
+    let s = scene(
+        &dir,
+        "[render]\nmethod = \"lightcuts\"\nthreshold = -1.0\n",
+        None,
+    );
+    let err = render(&dir, &s);
+    assert!(
+        err.contains(&format!("{s}:22:")) && err.contains("threshold"),
+        "{err}"
+    );
 }

@@ -207,3 +207,96 @@ fn crop_matches_the_full_frame_and_stats_are_complete() {
         );
     }
 }
+
+#[test]
+fn lightcuts_statistics_and_pictures() {
+    let dir = Dir::new();
+    let scene = cornell_box();
+    let (exr, stats, cuts, brute, heat) = (
+        dir.path("lc.exr"),
+        dir.path("lc.json"),
+        dir.path("cut.png"),
+        dir.path("b.exr"),
+        dir.path("heat.png"),
+    );
+    let size = ["--width", "48", "--height", "36", "--quiet"];
+    let o = lightcuts(
+        &[
+            &[
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                exr.to_str().unwrap(),
+                "--method",
+                "lightcuts",
+                "--stats",
+                stats.to_str().unwrap(),
+                "--aov",
+                &format!("cut-size={}", cuts.display()),
+                "--max-cut",
+                "500",
+            ][..],
+            &size[..],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    assert_eq!(json["method"], "lightcuts");
+    assert_eq!(json["trees"]["oriented"], 2 * 4608 - 1);
+    assert_eq!(
+        (
+            json["trees"]["omni"].as_u64(),
+            json["trees"]["directional"].as_u64()
+        ),
+        (Some(0), Some(0))
+    );
+    let avg = json["avg_cut_size"].as_f64().unwrap();
+    let max = json["max_cut_size"].as_u64().unwrap();
+    assert!(
+        avg >= 1.0 && avg <= max as f64 && max <= 500,
+        "avg {avg} max {max}"
+    );
+    assert!(
+        json["nodes_visited_per_eye_ray"].as_f64().unwrap()
+            >= json["shadow_rays_per_eye_ray"].as_f64().unwrap()
+    );
+    assert!(json["seconds"]["tree"].as_f64().unwrap() > 0.0);
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&cuts).unwrap()));
+    let info = decoder.read_info().unwrap().info().clone();
+    assert!(
+        info.width > 48 && info.height >= 36,
+        "the picture holds the image and its scale"
+    );
+
+    // Brute force builds no tree, and the heatmap of lightcuts against it is written.
+    let o = lightcuts(
+        &[
+            &[
+                "render",
+                scene.to_str().unwrap(),
+                "-o",
+                brute.to_str().unwrap(),
+                "--stats",
+                stats.to_str().unwrap(),
+            ][..],
+            &size[..],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    assert_eq!(json["trees"]["oriented"], 0);
+    assert_eq!(json["seconds"]["tree"], 0.0);
+    let o = lightcuts(&[
+        "compare",
+        brute.to_str().unwrap(),
+        exr.to_str().unwrap(),
+        "--heatmap",
+        heat.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(heat.is_file());
+}

@@ -137,6 +137,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if args.threads == Some(0) {
         return Err(Error::Usage("--threads must be at least 1".into()));
     }
+    if args.threshold.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
+        return Err(Error::Usage(
+            "--threshold must be a finite number >= 0".into(),
+        ));
+    }
+    if args.max_cut == Some(0) {
+        return Err(Error::Usage("--max-cut must be at least 1".into()));
+    }
 
     let mut scene = Scene::load(&args.scene)?;
     apply_size(&mut scene, args)?;

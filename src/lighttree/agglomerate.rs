@@ -30,7 +30,7 @@ const NONE: u32 = u32::MAX;
 /// Clusters per kd-tree leaf.
 const LEAF_SIZE: usize = 8;
 /// kd-tree leaves a nearest-neighbour search of `agglomerate` visits at most.
-pub const MAX_LEAVES: u32 = 16;
+pub const MAX_LEAVES: u32 = 256;
 
 /// A candidate merge: `a`'s nearest neighbour is `b` at metric `size`.
 #[derive(Clone, Copy, Debug)]

@@ -83,3 +83,119 @@ pub const ALBEDO: [f32; 3] = [0.5, 0.25, 0.8];
 pub fn cornell_box() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box/scene.toml")
 }
+
+/// A room 1000 units wide (floor, back and side walls) with four box pillars, as OBJ text.
+pub fn room_obj() -> String {
+    let mut obj = String::new();
+    let quad = |obj: &mut String, c: [[f32; 3]; 4]| {
+        for v in c {
+            obj.push_str(&format!("v {} {} {}\n", v[0], v[1], v[2]));
+        }
+        obj.push_str("f -4 -3 -2 -1\n");
+    };
+    quad(
+        &mut obj,
+        [
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 1000.0],
+            [1000.0, 0.0, 1000.0],
+            [1000.0, 0.0, 0.0],
+        ],
+    );
+    quad(
+        &mut obj,
+        [
+            [0.0, 0.0, 1000.0],
+            [0.0, 600.0, 1000.0],
+            [1000.0, 600.0, 1000.0],
+            [1000.0, 0.0, 1000.0],
+        ],
+    );
+    quad(
+        &mut obj,
+        [
+            [0.0, 0.0, 0.0],
+            [0.0, 600.0, 0.0],
+            [0.0, 600.0, 1000.0],
+            [0.0, 0.0, 1000.0],
+        ],
+    );
+    quad(
+        &mut obj,
+        [
+            [1000.0, 0.0, 0.0],
+            [1000.0, 0.0, 1000.0],
+            [1000.0, 600.0, 1000.0],
+            [1000.0, 600.0, 0.0],
+        ],
+    );
+    for (x, z) in [
+        (250.0, 300.0),
+        (700.0, 350.0),
+        (400.0, 700.0),
+        (800.0, 750.0),
+    ] {
+        let (x0, x1, z0, z1, h) = (x - 40.0, x + 40.0, z - 40.0, z + 40.0, 350.0);
+        quad(
+            &mut obj,
+            [[x0, h, z0], [x0, h, z1], [x1, h, z1], [x1, h, z0]],
+        );
+        quad(
+            &mut obj,
+            [[x0, 0.0, z0], [x0, h, z0], [x1, h, z0], [x1, 0.0, z0]],
+        );
+        quad(
+            &mut obj,
+            [[x1, 0.0, z1], [x1, h, z1], [x0, h, z1], [x0, 0.0, z1]],
+        );
+        quad(
+            &mut obj,
+            [[x0, 0.0, z1], [x0, h, z1], [x0, h, z0], [x0, 0.0, z0]],
+        );
+        quad(
+            &mut obj,
+            [[x1, 0.0, z0], [x1, h, z0], [x1, h, z1], [x1, 0.0, z1]],
+        );
+    }
+    obj
+}
+
+/// The room's scene file: camera in front looking in, `width` x `height`, diffuse walls.
+pub fn room_scene(width: u32, height: u32) -> String {
+    format!(
+        "[film]\nwidth = {width}\nheight = {height}\n\n\
+         [camera]\nposition = [500.0, 450.0, -700.0]\nlook_at = [500.0, 150.0, 500.0]\nfov_y_deg = 50.0\n\n\
+         [[mesh]]\nobj = \"room.obj\"\nmaterial = \"wall\"\n\n\
+         [[material]]\nname = \"wall\"\ntype = \"diffuse\"\nalbedo = [0.7, 0.6, 0.5]\n"
+    )
+}
+
+/// `n` lights in the room, half omni and half oriented, of random colour and of intensities
+/// spread over four orders of magnitude, drawn from `seed`.
+pub fn room_lights(n: usize, seed: u64) -> lightcuts::lights::LightSet {
+    use glam::Vec3;
+    use lightcuts::lights::{LightSet, OmniLight, OrientedLight};
+    use lightcuts::sampling::{Rng, Stream};
+    let mut rng = Rng::new(seed, Stream::Camera, &[0x11]);
+    let mut set = LightSet::default();
+    for i in 0..n {
+        let mut f = || rng.next_f32();
+        let position = Vec3::new(20.0 + 960.0 * f(), 30.0 + 540.0 * f(), 20.0 + 960.0 * f());
+        let colour = Vec3::new(0.2 + f(), 0.2 + f(), 0.2 + f());
+        let intensity = colour * 10f32.powf(4.0 * f() - 2.0) * (2e6 / n as f32);
+        if i % 2 == 0 {
+            set.omni.push(OmniLight {
+                position,
+                intensity,
+            });
+        } else {
+            let normal = Vec3::new(f() - 0.5, -f(), f() - 0.5).normalize();
+            set.oriented.push(OrientedLight {
+                position,
+                normal,
+                intensity: intensity * 3.0,
+            });
+        }
+    }
+    set
+}
