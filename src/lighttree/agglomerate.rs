@@ -12,10 +12,10 @@
 //!
 //! Once oriented clusters have wide cones, the angular term of the metric is about the same
 //! for every candidate and intensities spread over orders of magnitude weaken the bound, so
-//! an exact search visits most of the tree. `agglomerate` therefore stops each search after
-//! `MAX_LEAVES` kd-tree leaves, in order of their lower bounds, keeping the best candidate
-//! found: an approximate greedy clustering whose cuts docs/benchmarks.md compares with the
-//! exact one.
+//! an exact search visits most of the tree. `agglomerate` therefore stops each best-first
+//! search after `MAX_LEAVES` kd-tree leaves, in order of their lower bounds, keeping the best
+//! candidate found: an approximate greedy clustering whose cuts docs/benchmarks.md compares
+//! with the exact one (average cut 521 against 518 on the 20,000-light room).
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -29,8 +29,11 @@ const DEAD: u32 = u32::MAX;
 const NONE: u32 = u32::MAX;
 /// Clusters per kd-tree leaf.
 const LEAF_SIZE: usize = 8;
+/// A kd-tree node whose largest intensity exceeds its smallest by more than this factor is
+/// split by intensity.
+const INTENSITY_SPREAD: f32 = f32::INFINITY;
 /// kd-tree leaves a nearest-neighbour search of `agglomerate` visits at most.
-pub const MAX_LEAVES: u32 = 256;
+pub const MAX_LEAVES: u32 = 64;
 
 /// A candidate merge: `a`'s nearest neighbour is `b` at metric `size`.
 #[derive(Clone, Copy, Debug)]
@@ -102,7 +105,7 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
     let initial: Vec<Candidate> = match search {
         Search::KdTree(max) => (0..n as u32)
             .into_par_iter()
-            .map_init(Vec::new, |stack, a| {
+            .map_init(BinaryHeap::new, |stack, a| {
                 kd.nearest(&clusters, a, c2, max, stack)
             })
             .flatten()
@@ -113,7 +116,7 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
             .collect(),
     };
     let mut heap = BinaryHeap::from(initial);
-    let mut stack = Vec::new();
+    let mut stack = BinaryHeap::new();
     let mut live = n;
     let mut live_at_build = n;
     while let Some(Candidate { a, b, .. }) = heap.pop() {
@@ -123,7 +126,7 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
         let next = |clusters: &[ClusterBounds],
                     alive: &[bool],
                     kd: &KdTree,
-                    stack: &mut Vec<(f32, u32)>,
+                    stack: &mut BinaryHeap<Visit>,
                     a: u32| match search {
             Search::KdTree(max) => kd.nearest(clusters, a, c2, max, stack),
             Search::Exhaustive => nearest_exhaustive(clusters, alive, a, c2),
@@ -163,6 +166,29 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
         }
     }
     merges
+}
+
+/// A kd-tree node waiting in a best-first search, smallest bound first.
+struct Visit {
+    bound: f32,
+    node: u32,
+}
+
+impl PartialEq for Visit {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Visit {}
+impl PartialOrd for Visit {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Visit {
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.bound.total_cmp(&self.bound).then(o.node.cmp(&self.node))
+    }
 }
 
 fn nearest_exhaustive(
@@ -244,8 +270,8 @@ impl KdTree {
         c: f32,
     ) -> u32 {
         let index = self.nodes.len() as u32;
-        let (mut bbox, mut centres, mut axes, mut min_intensity) =
-            (Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY, f32::INFINITY);
+        let (mut bbox, mut centres, mut axes, mut min_intensity, mut max_intensity) =
+            (Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY, f32::INFINITY, 0.0f32);
         let mut cone: Option<Cone> = None;
         for &id in slots.iter() {
             let k = &clusters[id as usize];
@@ -253,6 +279,7 @@ impl KdTree {
             centres = centres.union(Aabb::point(k.bbox.centre()));
             axes = axes.union(Aabb::point(k.cone.axis * c));
             min_intensity = min_intensity.min(k.intensity);
+            max_intensity = max_intensity.max(k.intensity);
             cone = Some(cone.map_or(k.cone, |u| u.union(k.cone)));
         }
         let cone = cone.unwrap_or(Cone {
@@ -276,16 +303,22 @@ impl KdTree {
             }
             return index;
         }
-        // Split the widest of the six key dimensions (centre, and axis times c) at the median.
-        let (ec, ea) = (centres.extent(), axes.extent());
-        let widths = [ec.x, ec.y, ec.z, ea.x, ea.y, ea.z];
-        let dim = (0..6).fold(0, |best, d| if widths[d] > widths[best] { d } else { best });
+        // Intensities far apart first: the lower bound uses the node's smallest intensity, so a
+        // node mixing dim and bright clusters prunes nothing. Then the widest of the six key
+        // dimensions (centre, and axis times c), at the median.
+        let dim = if max_intensity > INTENSITY_SPREAD * min_intensity {
+            6
+        } else {
+            let (ec, ea) = (centres.extent(), axes.extent());
+            let widths = [ec.x, ec.y, ec.z, ea.x, ea.y, ea.z];
+            (0..6).fold(0, |best, d| if widths[d] > widths[best] { d } else { best })
+        };
         let key = |id: u32| {
             let k = &clusters[id as usize];
-            if dim < 3 {
-                k.bbox.centre()[dim]
-            } else {
-                k.cone.axis[dim - 3]
+            match dim {
+                0..3 => k.bbox.centre()[dim],
+                3..6 => k.cone.axis[dim - 3],
+                _ => k.intensity,
             }
         };
         let mid = slots.len() / 2;
@@ -357,24 +390,32 @@ impl KdTree {
             * (1.0 - 1e-5)
     }
 
-    /// `a`'s nearest live neighbour by branch and bound, or the nearest among the first
-    /// `max_leaves` leaves reached in lower-bound order; `stack` is scratch space.
+    /// `a`'s nearest live neighbour by best-first branch and bound, or the nearest among
+    /// the first `max_leaves` leaves in lower-bound order; `queue` is scratch space.
     fn nearest(
         &self,
         clusters: &[ClusterBounds],
         a: u32,
         c2: f32,
         max_leaves: u32,
-        stack: &mut Vec<(f32, u32)>,
+        queue: &mut BinaryHeap<Visit>,
     ) -> Option<Candidate> {
         let ca = &clusters[a as usize];
+        let own_angular = c2 * (1.0 - ca.cone.half_angle.cos()).powi(2);
         let mut best = (f32::INFINITY, NONE);
         let mut leaves = 0;
-        stack.clear();
-        stack.push((0.0, 0));
-        while let Some((bound, index)) = stack.pop() {
+        queue.clear();
+        queue.push(Visit {
+            bound: 0.0,
+            node: 0,
+        });
+        while let Some(Visit { bound, node: index }) = queue.pop() {
             let node = &self.nodes[index as usize];
-            if bound > best.0 || node.live == 0 {
+            if bound > best.0 {
+                // Every node still queued has a bound at least this large.
+                break;
+            }
+            if node.live == 0 {
                 continue;
             }
             if node.left == NONE {
@@ -383,11 +424,20 @@ impl KdTree {
                 }
                 leaves += 1;
                 for &x in &self.slots[node.start as usize..node.end as usize] {
-                    if x != DEAD && x != a {
-                        let size = ca.union(&clusters[x as usize]).size(c2);
-                        if better((size, x), best) {
-                            best = (size, x);
-                        }
+                    if x == DEAD || x == a {
+                        continue;
+                    }
+                    let cx = &clusters[x as usize];
+                    // The merged cone is at least a's: a bound without trigonometry that
+                    // spares most candidates the exact cone union.
+                    let lower = (ca.intensity + cx.intensity)
+                        * (ca.bbox.union(cx.bbox).diagonal_squared() + own_angular);
+                    if lower * (1.0 - 1e-5) > best.0 {
+                        continue;
+                    }
+                    let size = ca.union(cx).size(c2);
+                    if better((size, x), best) {
+                        best = (size, x);
                     }
                 }
                 continue;
@@ -396,14 +446,17 @@ impl KdTree {
                 &self.nodes[node.left as usize],
                 &self.nodes[node.right as usize],
             );
-            let (bl, br) = (self.lower_bound(ca, l, c2), self.lower_bound(ca, r, c2));
-            // Nearer child last, so that it is searched first.
-            if bl <= br {
-                stack.push((br, node.right));
-                stack.push((bl, node.left));
-            } else {
-                stack.push((bl, node.left));
-                stack.push((br, node.right));
+            if l.live > 0 {
+                queue.push(Visit {
+                    bound: self.lower_bound(ca, l, c2),
+                    node: node.left,
+                });
+            }
+            if r.live > 0 {
+                queue.push(Visit {
+                    bound: self.lower_bound(ca, r, c2),
+                    node: node.right,
+                });
             }
         }
         (best.1 != NONE).then_some(Candidate {
