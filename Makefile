@@ -10,6 +10,7 @@ render: setup
 	cargo run --release -- render scenes/cornell-box/scene.toml -o out/cornell-box.exr \
 		--png out/cornell-box.png --exposure 1 --stats out/cornell-box.json
 
-# Unit, property and whole-render tests.
+# Unit, property and whole-render tests; the benchmarks are only compiled (they take minutes).
 test: setup
-	cargo test --all-targets
+	cargo test
+	cargo build --benches

@@ -81,18 +81,15 @@ fn max_signed_cos(lo: Vec3, hi: Vec3) -> f32 {
 /// The box `v` in the frame of unit `z`, grown by the rounding error of the rotation.
 fn rotated(v: Aabb, z: Vec3) -> (Vec3, Vec3) {
     let (x, y) = frame(z);
-    let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-    let mut scale = 0.0f32;
-    for c in v.corners() {
-        let r = Vec3::new(c.dot(x), c.dot(y), c.dot(z));
-        lo = lo.min(r);
-        hi = hi.max(r);
-        scale = scale.max(c.abs().max_element());
-    }
-    // A few float ulps of the largest coordinate, so that a vector exactly at 90 degrees is
-    // never rotated to just below the horizon.
-    let eps = scale * 4.0 * f32::EPSILON;
-    (lo - eps, hi + eps)
+    // The exact bounds of the rotated box, from its centre and half-extent (cheaper than its
+    // eight corners): u . c -/+ |u| . h along each frame axis u.
+    let (c, h) = (v.centre(), (v.max - v.min) * 0.5);
+    let mid = Vec3::new(c.dot(x), c.dot(y), c.dot(z));
+    let half = Vec3::new(h.dot(x.abs()), h.dot(y.abs()), h.dot(z.abs()));
+    // Grown by a few float ulps of the largest coordinate, the rounding of the above, so that
+    // a vector exactly at 90 degrees is never rotated to just below the horizon.
+    let eps = v.min.abs().max(v.max.abs()).max_element() * 8.0 * f32::EPSILON;
+    (mid - half - eps, mid + half + eps)
 }
 
 /// Upper bound of max(0, cos(angle(a, v))) over unit axes a in `axes` and vectors v in the
