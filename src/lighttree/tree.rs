@@ -4,7 +4,7 @@
 use glam::Vec3;
 use serde::Serialize;
 
-use super::agglomerate::agglomerate;
+use super::agglomerate::{agglomerate, agglomerate_exhaustive};
 use super::cluster::ClusterBounds;
 use crate::color::luminance;
 use crate::lights::LightSet;
@@ -46,12 +46,29 @@ pub struct LightTree {
     pub nodes: Vec<Node>,
 }
 
+/// How the trees are clustered.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Builder {
+    /// Greedy agglomerative clustering with a bounded kd-tree search ([`agglomerate`]).
+    #[default]
+    KdTree,
+    /// Exact greedy clustering by exhaustive search ([`agglomerate_exhaustive`]): quadratic,
+    /// the reference the fast builder is measured against.
+    Exhaustive,
+}
+
 impl LightTree {
     /// Builds the tree over lights described by their leaf nodes. `c2` is the size metric's
     /// squared scene diagonal (0 for omni and directional lights). Representatives: a cluster
     /// takes the representative of one child with probability proportional to that child's
     /// luminous intensity, drawn from `seed` and the node's index.
-    pub fn build(kind: LightKind, leaves: Vec<Node>, c2: f32, seed: u64) -> Option<LightTree> {
+    pub fn build(
+        kind: LightKind,
+        leaves: Vec<Node>,
+        c2: f32,
+        seed: u64,
+        builder: Builder,
+    ) -> Option<LightTree> {
         if leaves.is_empty() {
             return None;
         }
@@ -63,7 +80,10 @@ impl LightTree {
                 intensity: luminance(l.intensity).max(0.0),
             })
             .collect();
-        let merges = agglomerate(&bounds, c2);
+        let merges = match builder {
+            Builder::KdTree => agglomerate(&bounds, c2),
+            Builder::Exhaustive => agglomerate_exhaustive(&bounds, c2),
+        };
         let mut nodes = leaves;
         nodes.reserve(merges.len());
         for [a, b] in merges {
@@ -117,6 +137,11 @@ pub struct LightTrees {
 impl LightTrees {
     /// Builds a tree for each light type present in `lights`.
     pub fn build(lights: &LightSet, seed: u64) -> LightTrees {
+        Self::build_with(lights, seed, Builder::KdTree)
+    }
+
+    /// Builds a tree for each light type present in `lights`, clustered by `builder`.
+    pub fn build_with(lights: &LightSet, seed: u64, builder: Builder) -> LightTrees {
         let omni = lights
             .omni
             .iter()
@@ -140,11 +165,11 @@ impl LightTrees {
             .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
             .diagonal_squared();
         let (omni, (oriented, directional)) = rayon::join(
-            || LightTree::build(LightKind::Omni, omni, 0.0, seed),
+            || LightTree::build(LightKind::Omni, omni, 0.0, seed, builder),
             || {
                 rayon::join(
-                    || LightTree::build(LightKind::Oriented, oriented, c2, seed),
-                    || LightTree::build(LightKind::Directional, directional, 0.0, seed),
+                    || LightTree::build(LightKind::Oriented, oriented, c2, seed, builder),
+                    || LightTree::build(LightKind::Directional, directional, 0.0, seed, builder),
                 )
             },
         );

@@ -60,21 +60,6 @@ impl Aabb {
         }
     }
 
-    /// The eight corners.
-    pub fn corners(self) -> [Vec3; 8] {
-        let (a, b) = (self.min, self.max);
-        [
-            Vec3::new(a.x, a.y, a.z),
-            Vec3::new(b.x, a.y, a.z),
-            Vec3::new(a.x, b.y, a.z),
-            Vec3::new(b.x, b.y, a.z),
-            Vec3::new(a.x, a.y, b.z),
-            Vec3::new(b.x, a.y, b.z),
-            Vec3::new(a.x, b.y, b.z),
-            Vec3::new(b.x, b.y, b.z),
-        ]
-    }
-
     /// Whether `p` is inside or on the box.
     pub fn contains(self, p: Vec3) -> bool {
         p.cmpge(self.min).all() && p.cmple(self.max).all()

@@ -66,6 +66,12 @@ impl Prepared {
             .0
     }
 
+    /// Uses `trees` (built elsewhere, for example by another builder) instead of building
+    /// them; `false` if trees were already in place.
+    pub fn set_trees(&self, trees: LightTrees) -> bool {
+        self.trees.set((trees, 0.0)).is_ok()
+    }
+
     /// Seconds spent building the light trees, if they were built.
     pub fn tree_seconds(&self) -> f64 {
         self.trees.get().map_or(0.0, |t| t.1)
