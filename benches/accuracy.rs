@@ -1,0 +1,81 @@
+//! Lightcuts against brute force at 640 x 480 on the two scenes of the lightcuts tests: the
+//! Cornell box (4,608 area-light samples) and the room with 20,000 omni and oriented lights.
+//! Brute force runs on `PIXELS` seeded pixels only (its full-frame time is that time scaled by
+//! the pixel count, and stated as such); lightcuts on the full frame (median of `RUNS`), then
+//! on the same pixels for the error figures.
+//!
+//!     cargo bench --bench accuracy
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use lightcuts::cuts::CutSettings;
+use lightcuts::image::compare;
+use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::scene::{Method, Scene};
+
+const PIXELS: usize = 4000;
+const RUNS: usize = 3;
+
+fn main() {
+    let dir = common::Dir::new();
+    dir.write("room.obj", common::room_obj());
+    let room = dir.write("scene.toml", common::room_scene(640, 480));
+    println!(
+        "| scene | lights | brute s/px x 307,200 (scaled) | lightcuts s (median of {RUNS}) | speed-up | shadow rays per eye ray (brute, lightcuts) | avg cut | relative RMSE | pixels over 2% |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for name in ["cornell-box", "room-20k"] {
+        let mut scene = if name == "cornell-box" {
+            Scene::load(&common::cornell_box()).expect("loads")
+        } else {
+            Scene::load(&room).expect("loads")
+        };
+        if name == "room-20k" {
+            scene.lights = common::room_lights(20_000, 7);
+        }
+        (scene.film.width, scene.film.height) = (640, 480);
+        let prepared = Prepared::new(scene, 0).expect("prepares");
+        prepared.trees();
+        let run = |method, selection| {
+            let options = RenderOptions {
+                method,
+                seed: 1,
+                threads: 0,
+                selection,
+                progress: false,
+                cut: CutSettings::default(),
+            };
+            render(&prepared, &options).expect("render")
+        };
+        let samples = |o: lightcuts::render::RenderOutput| match o.pixels {
+            Pixels::Samples(s) => s,
+            Pixels::Image(i) => i.to_samples(),
+        };
+        let brute = run(Method::Brute, Selection::Subset(PIXELS));
+        let brute_full = brute.seconds * (640.0 * 480.0) / PIXELS as f64;
+        let brute_rays = brute.counters.shadow_rays as f64 / brute.counters.eye_rays as f64;
+        let reference = samples(brute);
+        let mut times = Vec::new();
+        let mut counters = None;
+        for _ in 0..RUNS {
+            let o = run(Method::Lightcuts, Selection::Full);
+            times.push(o.seconds);
+            counters = Some(o.counters);
+        }
+        times.sort_by(f64::total_cmp);
+        let c = counters.expect("one run");
+        let test = samples(run(Method::Lightcuts, Selection::Subset(PIXELS)));
+        let e = compare(&reference, &test, 0.02).expect("same frame");
+        println!(
+            "| {name} | {} | {brute_full:.1} | {:.2} | {:.1} | {brute_rays:.1}, {:.1} | {:.1} | {:.2}% | {:.2}% |",
+            prepared.lights.len(),
+            times[RUNS / 2],
+            brute_full / times[RUNS / 2],
+            c.shadow_rays as f64 / c.eye_rays as f64,
+            c.cut_nodes as f64 / c.shading_points.max(1) as f64,
+            100.0 * e.relative_rmse,
+            100.0 * e.fraction_over_threshold
+        );
+    }
+}
