@@ -401,7 +401,6 @@ impl KdTree {
         queue: &mut BinaryHeap<Visit>,
     ) -> Option<Candidate> {
         let ca = &clusters[a as usize];
-        let own_angular = c2 * (1.0 - ca.cone.half_angle.cos()).powi(2);
         let mut best = (f32::INFINITY, NONE);
         let mut leaves = 0;
         queue.clear();
@@ -428,10 +427,9 @@ impl KdTree {
                         continue;
                     }
                     let cx = &clusters[x as usize];
-                    // The merged cone is at least a's: a bound without trigonometry that
-                    // spares most candidates the exact cone union.
-                    let lower = (ca.intensity + cx.intensity)
-                        * (ca.bbox.union(cx.bbox).diagonal_squared() + own_angular);
+                    // The merged cone is at least as wide as either: a bound without
+                    // trigonometry that spares most candidates the exact cone union.
+                    let lower = ca.union_size_lower_bound(cx, c2);
                     if lower * (1.0 - 1e-5) > best.0 {
                         continue;
                     }
@@ -494,11 +492,11 @@ mod tests {
                 } else {
                     p
                 };
-                ClusterBounds {
-                    bbox: Aabb::point(p),
-                    cone: Cone::of(normal),
-                    intensity: 10f32.powf(rng.next_f32() * 6.0 - 3.0),
-                }
+                ClusterBounds::new(
+                    Aabb::point(p),
+                    Cone::of(normal),
+                    10f32.powf(rng.next_f32() * 6.0 - 3.0),
+                )
             })
             .collect()
     }

@@ -74,11 +74,7 @@ impl LightTree {
         }
         let bounds: Vec<ClusterBounds> = leaves
             .iter()
-            .map(|l| ClusterBounds {
-                bbox: l.bbox,
-                cone: l.cone,
-                intensity: luminance(l.intensity).max(0.0),
-            })
+            .map(|l| ClusterBounds::new(l.bbox, l.cone, luminance(l.intensity).max(0.0)))
             .collect();
         let merges = match builder {
             Builder::KdTree => agglomerate(&bounds, c2),
