@@ -15,7 +15,9 @@
 //! an exact search visits most of the tree. `agglomerate` therefore stops each best-first
 //! search after `MAX_LEAVES` kd-tree leaves, in order of their lower bounds, keeping the best
 //! candidate found: an approximate greedy clustering whose cuts docs/benchmarks.md compares
-//! with the exact one (average cut 521 against 518 on the 20,000-light room).
+//! with the exact one (average cut 519.5 against 516.3 on the 20,000-light room). Above
+//! `GROUPED_ABOVE` lights it clusters in two levels instead (`agglomerate_grouped`), trading
+//! some cut size for a build that stays near-linear.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -73,7 +75,116 @@ fn better(x: (f32, u32), best: (f32, u32)) -> bool {
 /// `leaves.len() + k` from the two clusters it names. `c2` is the squared scene diagonal of
 /// the size metric (0 to ignore cones).
 pub fn agglomerate(leaves: &[ClusterBounds], c2: f32) -> Vec<[u32; 2]> {
-    greedy(leaves, c2, Search::KdTree(MAX_LEAVES))
+    if leaves.len() <= GROUPED_ABOVE {
+        return greedy(leaves, c2, Search::KdTree(MAX_LEAVES));
+    }
+    agglomerate_grouped(leaves, c2, GROUP)
+}
+
+/// Above this many lights `agglomerate` clusters in two levels (`agglomerate_grouped`): 46
+/// times faster at 100,000 lights, for 11% more shadow rays (docs/benchmarks.md).
+pub const GROUPED_ABOVE: usize = 1 << 15;
+/// Lights per group of `agglomerate_grouped` (a power of two: median splits halve).
+pub const GROUP: usize = 128;
+
+/// Greedy clustering in two levels, for many lights: the lights are split top-down at the
+/// median of the widest key dimension (as the kd-tree splits) into groups of at most `group`,
+/// each group is clustered exactly (exhaustive search, in parallel), and then the groups'
+/// roots are clustered with the kd-tree search. Most merges are made inside small groups,
+/// exact, cheap and cache-resident; but no two lights of different groups meet before their
+/// groups' roots do, which costs cut size (docs/benchmarks.md).
+pub fn agglomerate_grouped(leaves: &[ClusterBounds], c2: f32, group: usize) -> Vec<[u32; 2]> {
+    let n = leaves.len();
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    let mut groups = Vec::new();
+    partition(leaves, &mut order, 0, group.max(2), c2.sqrt(), &mut groups);
+    let local: Vec<Vec<[u32; 2]>> = groups
+        .par_iter()
+        .map(|&(start, end)| {
+            let bounds: Vec<ClusterBounds> = order[start..end]
+                .iter()
+                .map(|&i| leaves[i as usize])
+                .collect();
+            greedy(&bounds, c2, Search::Exhaustive)
+        })
+        .collect();
+    // Renumber: a group's leaves are its lights; its clusters follow all earlier groups'.
+    let mut merges = Vec::with_capacity(n - 1);
+    let mut clusters: Vec<ClusterBounds> = leaves.to_vec();
+    let mut roots = Vec::with_capacity(groups.len());
+    for (&(start, end), group_merges) in groups.iter().zip(&local) {
+        let size = (end - start) as u32;
+        let base = (n + merges.len()) as u32;
+        let global = |id: u32| {
+            if id < size {
+                order[start + id as usize]
+            } else {
+                base + (id - size)
+            }
+        };
+        for &[a, b] in group_merges {
+            let (a, b) = (global(a), global(b));
+            merges.push([a, b]);
+            clusters.push(clusters[a as usize].union(&clusters[b as usize]));
+        }
+        // The group's root: its last cluster, or its one light.
+        roots.push(if group_merges.is_empty() {
+            order[start]
+        } else {
+            (n + merges.len() - 1) as u32
+        });
+    }
+    let root_bounds: Vec<ClusterBounds> = roots.iter().map(|&r| clusters[r as usize]).collect();
+    let base = (n + merges.len()) as u32;
+    let count = roots.len() as u32;
+    for [a, b] in greedy(&root_bounds, c2, Search::KdTree(MAX_LEAVES)) {
+        let global = |id: u32| {
+            if id < count {
+                roots[id as usize]
+            } else {
+                base + (id - count)
+            }
+        };
+        merges.push([global(a), global(b)]);
+    }
+    merges
+}
+
+/// Splits `order[..]` (starting at `offset`) into groups of at most `group`, as (start, end).
+fn partition(
+    leaves: &[ClusterBounds],
+    order: &mut [u32],
+    offset: usize,
+    group: usize,
+    c: f32,
+    out: &mut Vec<(usize, usize)>,
+) {
+    if order.len() <= group {
+        out.push((offset, offset + order.len()));
+        return;
+    }
+    let (mut centres, mut axes) = (Aabb::EMPTY, Aabb::EMPTY);
+    for &i in order.iter() {
+        let l = &leaves[i as usize];
+        centres = centres.union(Aabb::point(l.bbox.centre()));
+        axes = axes.union(Aabb::point(l.cone.axis * c));
+    }
+    let (ec, ea) = (centres.extent(), axes.extent());
+    let widths = [ec.x, ec.y, ec.z, ea.x, ea.y, ea.z];
+    let dim = (0..6).fold(0, |best, d| if widths[d] > widths[best] { d } else { best });
+    let key = |i: u32| {
+        let l = &leaves[i as usize];
+        if dim < 3 {
+            l.bbox.centre()[dim]
+        } else {
+            l.cone.axis[dim - 3]
+        }
+    };
+    let mid = order.len() / 2;
+    order.select_nth_unstable_by(mid, |&p, &q| key(p).total_cmp(&key(q)).then(p.cmp(&q)));
+    let (lo, hi) = order.split_at_mut(mid);
+    partition(leaves, lo, offset, group, c, out);
+    partition(leaves, hi, offset + mid, group, c, out);
 }
 
 /// The same merges, each nearest neighbour found by scanning every cluster: quadratic, the
@@ -521,7 +632,16 @@ mod tests {
     #[test]
     fn every_cluster_is_merged_exactly_once() {
         let n = 3000;
-        let merges = agglomerate(&random_lights(n, true, 7), 1e4);
+        for merges in [
+            agglomerate(&random_lights(n, true, 7), 1e4),
+            agglomerate_grouped(&random_lights(n, true, 7), 1e4, 100),
+        ] {
+            check_merges(n, &merges);
+        }
+    }
+
+    fn check_merges(n: usize, merges: &[[u32; 2]]) {
+        assert_eq!(merges.len(), n - 1);
         let mut used = vec![false; 2 * n - 1];
         for (k, [a, b]) in merges.iter().enumerate() {
             for c in [*a, *b] {
