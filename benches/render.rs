@@ -11,38 +11,7 @@ use lightcuts::cuts::CutSettings;
 use lightcuts::render::{Prepared, RenderOptions, Selection, render};
 use lightcuts::scene::{Method, Scene};
 
-fn cornell_box_brute(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box/scene.toml");
-    let mut scene = Scene::load(&path).expect("the Cornell box loads");
-    (
-        scene.film.width,
-        scene.film.height,
-        scene.area_light_samples,
-    ) = (320, 240, 4608);
-    let prepared = Prepared::new(scene, 0).expect("the Cornell box prepares");
-    let options = RenderOptions {
-        method: Method::Brute,
-        seed: 1,
-        threads: 0,
-        selection: Selection::Full,
-        progress: false,
-        cut: lightcuts::cuts::CutSettings::default(),
-    };
-    let shadow_rays = render(&prepared, &options)
-        .expect("render")
-        .counters
-        .shadow_rays;
-
-    let mut group = c.benchmark_group("brute");
-    group.sample_size(10);
-    group.throughput(Throughput::Elements(shadow_rays));
-    group.bench_function("cornell-box-320x240-4608", |b| {
-        b.iter(|| render(&prepared, &options).expect("render"))
-    });
-    group.finish();
-}
-
-fn cornell_box_lightcuts(c: &mut Criterion) {
+fn cornell_box(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell-box/scene.toml");
     let mut scene = Scene::load(&path).expect("the Cornell box loads");
     (
@@ -52,27 +21,28 @@ fn cornell_box_lightcuts(c: &mut Criterion) {
     ) = (320, 240, 4608);
     let prepared = Prepared::new(scene, 0).expect("the Cornell box prepares");
     prepared.trees();
-    let options = RenderOptions {
-        method: Method::Lightcuts,
-        seed: 1,
-        threads: 0,
-        selection: Selection::Full,
-        progress: false,
-        cut: CutSettings::default(),
-    };
-    let shadow_rays = render(&prepared, &options)
-        .expect("render")
-        .counters
-        .shadow_rays;
-
-    let mut group = c.benchmark_group("lightcuts");
-    group.sample_size(10);
-    group.throughput(Throughput::Elements(shadow_rays));
-    group.bench_function("cornell-box-320x240-4608", |b| {
-        b.iter(|| render(&prepared, &options).expect("render"))
-    });
-    group.finish();
+    for method in [Method::Brute, Method::Lightcuts] {
+        let options = RenderOptions {
+            method,
+            seed: 1,
+            threads: 0,
+            selection: Selection::Full,
+            progress: false,
+            cut: CutSettings::default(),
+        };
+        let shadow_rays = render(&prepared, &options)
+            .expect("render")
+            .counters
+            .shadow_rays;
+        let mut group = c.benchmark_group(method.name());
+        group.sample_size(10);
+        group.throughput(Throughput::Elements(shadow_rays));
+        group.bench_function("cornell-box-320x240-4608", |b| {
+            b.iter(|| render(&prepared, &options).expect("render"))
+        });
+        group.finish();
+    }
 }
 
-criterion_group!(benches, cornell_box_brute, cornell_box_lightcuts);
+criterion_group!(benches, cornell_box);
 criterion_main!(benches);

@@ -123,40 +123,32 @@ fn cornell_box_cuts_need_a_fraction_of_the_shadow_rays() {
     assert!(lc.max_cut <= 1000);
 }
 
-#[test]
-#[ignore = "issue 3, not met yet: 1.96% of pixels are over 2% (penumbrae)"]
-fn cornell_box_within_two_percent() {
-    let prepared = cornell(80, 60);
-    let (reference, test, cut) = render_both(&prepared, Selection::Full);
+/// Asserts that at most 1% of pixels of `prepared` are over 2% relative error.
+fn within_two_percent(name: &str, prepared: &Prepared) {
+    let (reference, test, cut) = render_both(prepared, Selection::Full);
     let c = compare(&reference, &test, 0.02).unwrap();
     eprintln!(
-        "Cornell box 80x60: {:.3}% of pixels over 2%, relative RMSE {:.4}, average cut {cut:.1}",
+        "{name}: {:.3}% of pixels over 2%, relative RMSE {:.4}, average cut {cut:.1}",
         100.0 * c.fraction_over_threshold,
         c.relative_rmse
     );
     assert!(
         c.fraction_over_threshold <= 0.01,
-        "{:.3}% of pixels over 2%",
+        "{name}: {:.3}% of pixels over 2%",
         100.0 * c.fraction_over_threshold
     );
 }
 
 #[test]
-#[ignore = "issue 3, not met yet: about 30% of pixels are over 2% (lights close to the walls)"]
+#[ignore = "issue 3, not met yet: 1.96% of pixels are over 2% (penumbrae)"]
+fn cornell_box_within_two_percent() {
+    within_two_percent("Cornell box 80x60", &cornell(80, 60));
+}
+
+#[test]
+#[ignore = "issue 3, not met yet: about 30% of pixels are over 2%"]
 fn twenty_thousand_lights_within_two_percent() {
-    let prepared = room(64, 48, 20_000);
-    let (reference, test, cut) = render_both(&prepared, Selection::Full);
-    let c = compare(&reference, &test, 0.02).unwrap();
-    eprintln!(
-        "room, 20k lights, 64x48: {:.3}% of pixels over 2%, relative RMSE {:.4}, average cut {cut:.1}",
-        100.0 * c.fraction_over_threshold,
-        c.relative_rmse
-    );
-    assert!(
-        c.fraction_over_threshold <= 0.01,
-        "{:.3}% of pixels over 2%",
-        100.0 * c.fraction_over_threshold
-    );
+    within_two_percent("room, 20k lights, 64x48", &room(64, 48, 20_000));
 }
 
 #[test]
