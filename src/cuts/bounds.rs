@@ -92,6 +92,9 @@ fn rotated(v: Aabb, z: Vec3) -> (Vec3, Vec3) {
     (mid - half - eps, mid + half + eps)
 }
 
+/// Cones narrower than this (radians) are bounded by the Lipschitz rule in `cos_bound`.
+const NARROW_CONE: f32 = 1e-3;
+
 /// Upper bound of max(0, cos(angle(a, v))) over unit axes a in `axes` and vectors v in the
 /// box `v` (notes section 2: rotate so that the axis is +z, then bound over the rotated box;
 /// a cone of axes of half-angle beta lowers the angle by at most beta).
@@ -106,6 +109,11 @@ pub fn cos_bound(axes: Cone, v: Aabb) -> f32 {
     let c = max_signed_cos(lo, hi);
     if axes.half_angle == 0.0 {
         return c.max(0.0);
+    }
+    if axes.half_angle < NARROW_CONE {
+        // The cosine changes by at most the angle turned (|d cos / d theta| <= 1): for the
+        // narrow cones of coplanar emitters (padded unions of one normal) this spares acos.
+        return (c + axes.half_angle).clamp(0.0, 1.0);
     }
     let theta = c.acos() - axes.half_angle;
     if theta <= 0.0 {
