@@ -181,3 +181,78 @@ fn lightcuts_gives_the_same_bits_with_one_and_two_threads() {
     let bits = |p: &[[f32; 3]]| p.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&images[0]), bits(&images[1]));
 }
+
+#[test]
+fn directional_lights_and_no_lights_at_all() {
+    let dir = Dir::new();
+    dir.write("floor.obj", common::FLOOR_OBJ);
+    dir.write("occluder.obj", common::OCCLUDER_OBJ);
+    // 64 directional lights over the upper hemisphere, and a scene with no lights.
+    let mut lights = String::new();
+    for i in 0..64 {
+        let (a, b) = ((i % 8) as f32 * 0.7, (i / 8) as f32 * 0.19 + 0.2);
+        lights += &format!(
+            "[[light]]\ntype = \"directional\"\ndirection = [{}, -1.0, {}]\nintensity = [{}, 0.5, 0.25]\n",
+            a.cos() * b * 3.0,
+            a.sin() * b * 3.0,
+            0.1 + i as f32 * 0.01
+        );
+    }
+    let extra = "\n[[mesh]]\nobj = \"occluder.obj\"\nmaterial = \"floor\"\n";
+    for (text, expect_light) in [(lights.clone() + extra, true), (extra.to_string(), false)] {
+        let path = dir.write("scene.toml", common::floor_scene(32, 24, &text));
+        let prepared = Prepared::new(Scene::load(&path).unwrap(), 2).unwrap();
+        assert_eq!(
+            prepared.lights.directional.len(),
+            if expect_light { 64 } else { 0 }
+        );
+        let run = |method, cut| {
+            render(
+                &prepared,
+                &RenderOptions {
+                    method,
+                    seed: 1,
+                    threads: 2,
+                    selection: Selection::Full,
+                    progress: false,
+                    cut,
+                },
+            )
+            .unwrap()
+        };
+        let brute = run(Method::Brute, CutSettings::default());
+        let exact = run(
+            Method::Lightcuts,
+            CutSettings {
+                threshold: 0.0,
+                max_cut: u32::MAX,
+            },
+        );
+        let (Pixels::Image(b), Pixels::Image(l)) = (brute.pixels, exact.pixels) else {
+            panic!("full frames")
+        };
+        if expect_light {
+            let c = compare(&b.to_samples(), &l.to_samples(), 1e-4).unwrap();
+            assert!(
+                c.max_relative_error < 1e-4,
+                "max relative error {}",
+                c.max_relative_error
+            );
+            assert!(
+                b.pixels.iter().flatten().any(|&x| x > 0.0),
+                "the floor is lit"
+            );
+            assert_eq!(prepared.tree_sizes().directional, 127);
+        } else {
+            assert!(
+                b.pixels
+                    .iter()
+                    .chain(&l.pixels)
+                    .flatten()
+                    .all(|&x| x == 0.0),
+                "no light, no radiance"
+            );
+            assert_eq!(exact.counters.shadow_rays, 0);
+        }
+    }
+}
