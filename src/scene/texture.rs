@@ -27,6 +27,20 @@ impl Texture {
             "png" => load_png(path),
             "exr" => {
                 let image = crate::image::read_exr(path)?;
+                if image.width == 0 || image.height == 0 {
+                    return Err(Error::file(path, "texture has no pixels"));
+                }
+                if let Some(i) = image
+                    .pixels
+                    .iter()
+                    .position(|p| p.iter().any(|c| !(c.is_finite() && *c >= 0.0)))
+                {
+                    let (x, y) = (i % image.width, i / image.width);
+                    return Err(Error::file(
+                        path,
+                        format!("texel ({x}, {y}) is negative, NaN or infinite"),
+                    ));
+                }
                 Ok(Texture {
                     width: image.width,
                     height: image.height,
