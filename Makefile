@@ -11,6 +11,7 @@ render: setup
 		--png out/cornell-box.png --exposure 1 --stats out/cornell-box.json
 
 # Unit, property and whole-render tests; the benchmarks are only compiled (they take minutes).
+# The crate has no doc tests to run.
 test: setup
-	cargo test
 	cargo build --benches
+	cargo test --lib --bins --tests
