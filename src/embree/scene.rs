@@ -157,15 +157,52 @@ impl Scene {
     }
 
     /// Tests a batch of shadow rays; `blocked[i]` is set to whether `rays[i]` is occluded.
+    /// With Embree 3 the batch goes to Embree as one coherent stream (`rtcOccluded1M`): the
+    /// shadow rays of one shading point share their origin.
     ///
     /// # Panics
     /// If the two slices differ in length (a bug in the caller, never input).
     pub fn occluded_batch(&self, rays: &[ShadowRay], blocked: &mut [bool]) {
         assert_eq!(rays.len(), blocked.len(), "one answer per shadow ray");
+        #[cfg(embree4)]
         for (ray, out) in rays.iter().zip(blocked.iter_mut()) {
             *out = self.occluded(ray);
         }
+        #[cfg(not(embree4))]
+        STREAM.with_borrow_mut(|stream| {
+            stream.clear();
+            stream.extend(rays.iter().map(|r| {
+                let mut raw = raw_ray(r.origin, r.dir, r.tfar);
+                if r.is_empty() {
+                    // tnear > tfar: Embree skips the ray, and tfar stays >= 0 (unoccluded).
+                    raw.tnear = 1.0;
+                }
+                raw
+            }));
+            let mut context = intersect_context();
+            context.flags = sys::RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+            // SAFETY: a committed scene; `stream` holds `rays.len()` initialised, aligned
+            // RTCRay structs laid out with the stride we pass, alive for the call.
+            unsafe {
+                sys::rtcOccluded1M(
+                    self.raw,
+                    &mut context,
+                    stream.as_mut_ptr(),
+                    stream.len() as u32,
+                    std::mem::size_of::<sys::RTCRay>(),
+                )
+            };
+            for (raw, out) in stream.iter().zip(blocked.iter_mut()) {
+                *out = raw.tfar.is_nan() || raw.tfar < 0.0;
+            }
+        });
     }
+}
+
+#[cfg(not(embree4))]
+thread_local! {
+    /// Each rendering thread's ray stream, kept between batches so that they allocate nothing.
+    static STREAM: std::cell::RefCell<Vec<sys::RTCRay>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 impl Drop for Scene {
