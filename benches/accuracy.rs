@@ -11,7 +11,7 @@ mod common;
 
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::compare;
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::render::{Prepared, RenderOptions, Selection, render};
 use lightcuts::scene::{Method, Scene};
 
 const PIXELS: usize = 4000;
@@ -48,14 +48,10 @@ fn main() {
             };
             render(&prepared, &options).expect("render")
         };
-        let samples = |o: lightcuts::render::RenderOutput| match o.pixels {
-            Pixels::Samples(s) => s,
-            Pixels::Image(i) => i.to_samples(),
-        };
         let brute = run(Method::Brute, Selection::Subset(PIXELS));
         let brute_full = brute.seconds * (640.0 * 480.0) / PIXELS as f64;
         let brute_rays = brute.counters.shadow_rays as f64 / brute.counters.eye_rays as f64;
-        let reference = samples(brute);
+        let reference = brute.pixels.into_samples();
         let mut times = Vec::new();
         let mut counters = None;
         for _ in 0..RUNS {
@@ -65,7 +61,9 @@ fn main() {
         }
         times.sort_by(f64::total_cmp);
         let c = counters.expect("one run");
-        let test = samples(run(Method::Lightcuts, Selection::Subset(PIXELS)));
+        let test = run(Method::Lightcuts, Selection::Subset(PIXELS))
+            .pixels
+            .into_samples();
         let e = compare(&reference, &test, 0.02).expect("same frame");
         println!(
             "| {name} | {} | {brute_full:.1} | {:.2} | {:.1} | {brute_rays:.1}, {:.1} | {:.1} | {:.2}% | {:.2}% |",

@@ -13,7 +13,7 @@ use std::time::Instant;
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::compare;
 use lightcuts::lighttree::{Builder, LightTrees};
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::render::{Prepared, RenderOptions, Selection, render};
 use lightcuts::scene::{Method, Scene};
 
 fn main() {
@@ -35,11 +35,7 @@ fn main() {
             cut: CutSettings::default(),
         };
         let o = render(prepared, &options).expect("render");
-        let pixels = match o.pixels {
-            Pixels::Samples(s) => s,
-            Pixels::Image(i) => i.to_samples(),
-        };
-        (pixels, o.counters)
+        (o.pixels.into_samples(), o.counters)
     };
     let (reference, _) = samples(&prepare(), Method::Brute, Selection::Subset(2000));
     println!(

@@ -5,10 +5,11 @@ mod common;
 
 use std::f32::consts::PI;
 
-use common::{ALBEDO, Dir, FLOOR_OBJ, OCCLUDER_OBJ, floor_scene};
+use common::{ALBEDO, Dir, FLOOR_OBJ, OCCLUDER_OBJ, floor_scene, run};
 use glam::{Vec2, Vec3};
+use lightcuts::cuts::CutSettings;
 use lightcuts::image::Image;
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::render::{Pixels, Prepared, Selection};
 use lightcuts::scene::{Method, Scene};
 
 /// Renders `scene_text` (with the floor, and the occluder if asked) at full frame.
@@ -22,18 +23,16 @@ fn render_floor(width: u32, height: u32, lights: &str, occluder: bool) -> (Scene
     }
     let path = dir.write("scene.toml", floor_scene(width, height, &extra));
     let prepared = Prepared::new(Scene::load(&path).unwrap(), 2).unwrap();
-    let options = RenderOptions {
-        method: Method::Brute,
-        seed: 1,
-        threads: 2,
-        selection: Selection::Full,
-        progress: false,
-        cut: lightcuts::cuts::CutSettings::default(),
-    };
-    let Pixels::Image(image) = render(&prepared, &options).unwrap().pixels else {
+    let out = run(
+        &prepared,
+        Method::Brute,
+        Selection::Full,
+        CutSettings::default(),
+    );
+    let Pixels::Image(image) = out.pixels else {
         panic!("full frame gives an image")
     };
-    (Scene::load(&path).unwrap(), image)
+    (prepared.scene, image)
 }
 
 /// The floor point each pixel centre sees, if the eye ray reaches the floor without crossing

@@ -3,9 +3,10 @@
 
 mod common;
 
-use common::{Dir, cornell_box, lightcuts, stderr};
+use common::{Dir, cornell_box, lightcuts, run, stderr};
+use lightcuts::cuts::CutSettings;
 use lightcuts::image::{compare, read_exr, read_samples};
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::render::{Prepared, Selection};
 use lightcuts::scene::{Method, Scene};
 
 #[test]
@@ -36,18 +37,14 @@ fn render_subset(samples: u32, pixels: usize) -> lightcuts::image::PixelSamples 
     let mut scene = Scene::load(&cornell_box()).unwrap();
     scene.area_light_samples = samples;
     let prepared = Prepared::new(scene, 2).unwrap();
-    let options = RenderOptions {
-        method: Method::Brute,
-        seed: 1,
-        threads: 2,
-        selection: Selection::Subset(pixels),
-        progress: false,
-        cut: lightcuts::cuts::CutSettings::default(),
-    };
-    match render(&prepared, &options).unwrap().pixels {
-        Pixels::Samples(s) => s,
-        Pixels::Image(_) => panic!("a subset gives samples"),
-    }
+    run(
+        &prepared,
+        Method::Brute,
+        Selection::Subset(pixels),
+        CutSettings::default(),
+    )
+    .pixels
+    .into_samples()
 }
 
 #[test]

@@ -4,35 +4,22 @@
 
 mod common;
 
-use common::{Dir, cornell_box, room_lights, room_obj, room_scene};
+use common::{Dir, cornell_box, room_lights, room_obj, room_scene, run};
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::{PixelSamples, compare};
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::render::{Pixels, Prepared, Selection};
 use lightcuts::scene::{Method, Scene};
 
 fn render_both(prepared: &Prepared, selection: Selection) -> (PixelSamples, PixelSamples, f64) {
-    let mut out = Vec::new();
-    let mut cut = 0.0;
-    for method in [Method::Brute, Method::Lightcuts] {
-        let options = RenderOptions {
-            method,
-            seed: 1,
-            threads: 2,
-            selection,
-            progress: false,
-            cut: CutSettings::default(),
-        };
-        let o = render(prepared, &options).unwrap();
-        if method == Method::Lightcuts {
-            cut = o.counters.cut_nodes as f64 / o.counters.shading_points as f64;
-        }
-        out.push(match o.pixels {
-            Pixels::Image(i) => i.to_samples(),
-            Pixels::Samples(s) => s,
-        });
-    }
-    let test = out.pop().unwrap();
-    (out.pop().unwrap(), test, cut)
+    let brute = run(prepared, Method::Brute, selection, CutSettings::default());
+    let lc = run(
+        prepared,
+        Method::Lightcuts,
+        selection,
+        CutSettings::default(),
+    );
+    let cut = lc.counters.cut_nodes as f64 / lc.counters.shading_points as f64;
+    (brute.pixels.into_samples(), lc.pixels.into_samples(), cut)
 }
 
 fn cornell(width: u32, height: u32) -> Prepared {
@@ -57,63 +44,27 @@ fn with_threshold_zero_the_cut_is_every_light_and_matches_brute() {
         max_cut: u32::MAX,
     };
     for prepared in [cornell(40, 30), room(32, 24, 2000)] {
-        let brute = render(
-            &prepared,
-            &RenderOptions {
-                method: Method::Brute,
-                seed: 1,
-                threads: 2,
-                selection: Selection::Full,
-                progress: false,
-                cut: exact,
-            },
-        )
-        .unwrap();
-        let lc = render(
-            &prepared,
-            &RenderOptions {
-                method: Method::Lightcuts,
-                seed: 1,
-                threads: 2,
-                selection: Selection::Full,
-                progress: false,
-                cut: exact,
-            },
-        )
-        .unwrap();
-        let (Pixels::Image(b), Pixels::Image(l)) = (brute.pixels, lc.pixels) else {
-            panic!("full frames")
-        };
-        let c = compare(&b.to_samples(), &l.to_samples(), 1e-4).unwrap();
+        let brute = run(&prepared, Method::Brute, Selection::Full, exact);
+        let lc = run(&prepared, Method::Lightcuts, Selection::Full, exact);
+        let (brute_rays, lc_rays) = (brute.counters.shadow_rays, lc.counters.shadow_rays);
+        let (b, l) = (brute.pixels.into_samples(), lc.pixels.into_samples());
+        let c = compare(&b, &l, 1e-4).unwrap();
         // The same terms summed in another order: float rounding only.
         assert!(
             c.max_relative_error < 1e-4,
             "max relative error {}",
             c.max_relative_error
         );
-        assert!(lc.counters.shadow_rays <= brute.counters.shadow_rays);
+        assert!(lc_rays <= brute_rays);
     }
 }
 
 #[test]
 fn cornell_box_cuts_need_a_fraction_of_the_shadow_rays() {
     let prepared = cornell(80, 60);
-    let run = |method| {
-        render(
-            &prepared,
-            &RenderOptions {
-                method,
-                seed: 1,
-                threads: 2,
-                selection: Selection::Full,
-                progress: false,
-                cut: CutSettings::default(),
-            },
-        )
-        .unwrap()
-        .counters
-    };
-    let (brute, lc) = (run(Method::Brute), run(Method::Lightcuts));
+    let counters =
+        |method| run(&prepared, method, Selection::Full, CutSettings::default()).counters;
+    let (brute, lc) = (counters(Method::Brute), counters(Method::Lightcuts));
     assert!(
         lc.shadow_rays * 10 < brute.shadow_rays,
         "lightcuts {} vs brute {} shadow rays",
@@ -206,23 +157,16 @@ fn directional_lights_and_no_lights_at_all() {
             prepared.lights.directional.len(),
             if expect_light { 64 } else { 0 }
         );
-        let run = |method, cut| {
-            render(
-                &prepared,
-                &RenderOptions {
-                    method,
-                    seed: 1,
-                    threads: 2,
-                    selection: Selection::Full,
-                    progress: false,
-                    cut,
-                },
-            )
-            .unwrap()
-        };
-        let brute = run(Method::Brute, CutSettings::default());
+        let brute = run(
+            &prepared,
+            Method::Brute,
+            Selection::Full,
+            CutSettings::default(),
+        );
         let exact = run(
+            &prepared,
             Method::Lightcuts,
+            Selection::Full,
             CutSettings {
                 threshold: 0.0,
                 max_cut: u32::MAX,

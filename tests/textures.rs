@@ -5,8 +5,9 @@ mod common;
 
 use std::f32::consts::PI;
 
-use common::Dir;
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use common::{Dir, run};
+use lightcuts::cuts::CutSettings;
+use lightcuts::render::{Pixels, Prepared, Selection};
 use lightcuts::scene::{Method, Scene};
 
 /// A floor with UVs: u runs along +x, v along -z (so v = 1 is the image top, toward -z).
@@ -40,15 +41,14 @@ fn render_textured(dir: &Dir) -> Vec<[f32; 3]> {
                  [[mesh]]\nobj = \"floor.obj\"\n\n[[light]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\nintensity = [2.0, 2.0, 2.0]\n";
     let path = dir.write("scene.toml", scene);
     let prepared = Prepared::new(Scene::load(&path).unwrap(), 1).unwrap();
-    let options = RenderOptions {
-        method: Method::Brute,
-        seed: 1,
-        threads: 1,
-        selection: Selection::Full,
-        progress: false,
-        cut: lightcuts::cuts::CutSettings::default(),
-    };
-    match render(&prepared, &options).unwrap().pixels {
+    match run(
+        &prepared,
+        Method::Brute,
+        Selection::Full,
+        CutSettings::default(),
+    )
+    .pixels
+    {
         Pixels::Image(image) => image.pixels,
         Pixels::Samples(_) => unreachable!("a full frame is an image"),
     }

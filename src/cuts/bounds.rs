@@ -479,6 +479,17 @@ mod tests {
         }
     }
 
+    /// A random case for the box-receiver tests: the generator (to draw the receiver with),
+    /// a light type, a material and one to four lights.
+    fn box_case(seed: u64) -> (Gen, LightKind, Material, Vec<(Vec3, Vec3, Vec3)>) {
+        let mut g = Gen::new(seed);
+        let kind = kind_of(g.0.next_u64());
+        let material = g.material();
+        let count = 1 + g.0.below(4) as usize;
+        let lights = (0..count).map(|_| light(&mut g, kind)).collect();
+        (g, kind, material, lights)
+    }
+
     fn kind_of(i: u64) -> LightKind {
         [LightKind::Omni, LightKind::Oriented, LightKind::Directional][i as usize % 3]
     }
@@ -515,13 +526,9 @@ mod tests {
 
         #[test]
         fn geometric_bound_is_conservative(seed in any::<u64>()) {
-            let mut g = Gen::new(seed);
-            let kind = kind_of(g.0.next_u64());
-            let material = g.material();
+            let (mut g, kind, material, lights) = box_case(seed);
             let (rbox, ncone, vcone) = (g.boxed(), g.cone(), g.cone());
             let receiver = Receiver { bbox: rbox, normal: ncone, view: vcone, material: &material, kd: material.kd };
-            let count = 1 + g.0.below(4) as usize;
-            let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
             let node = node_of(&lights);
             let bound = geometric_bound(kind, &receiver, &node);
             prop_assert!(!bound.is_nan() && bound >= 0.0);
@@ -538,13 +545,9 @@ mod tests {
 
         #[test]
         fn material_bound_is_conservative(seed in any::<u64>()) {
-            let mut g = Gen::new(seed);
-            let kind = kind_of(g.0.next_u64());
-            let material = g.material();
+            let (mut g, kind, material, lights) = box_case(seed);
             let (rbox, ncone, vcone) = (g.boxed(), g.cone(), g.cone());
             let receiver = Receiver { bbox: rbox, normal: ncone, view: vcone, material: &material, kd: material.kd };
-            let count = 1 + g.0.below(4) as usize;
-            let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
             let node = node_of(&lights);
             let bound = material_bound(&receiver, toward_lights(kind, &receiver, &node));
             prop_assert!(!bound.is_nan());

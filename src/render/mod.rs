@@ -74,6 +74,16 @@ pub enum Pixels {
     Samples(PixelSamples),
 }
 
+impl Pixels {
+    /// The pixels with their frame positions, whichever way they were rendered.
+    pub fn into_samples(self) -> PixelSamples {
+        match self {
+            Pixels::Image(image) => image.to_samples(),
+            Pixels::Samples(samples) => samples,
+        }
+    }
+}
+
 /// The result of a render.
 #[derive(Clone, Debug)]
 pub struct RenderOutput {

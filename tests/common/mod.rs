@@ -199,3 +199,21 @@ pub fn room_lights(n: usize, seed: u64) -> lightcuts::lights::LightSet {
     }
     set
 }
+
+/// Renders `selection` of `prepared` by `method` with seed 1 on two threads.
+pub fn run(
+    prepared: &lightcuts::render::Prepared,
+    method: lightcuts::scene::Method,
+    selection: lightcuts::render::Selection,
+    cut: lightcuts::cuts::CutSettings,
+) -> lightcuts::render::RenderOutput {
+    let options = lightcuts::render::RenderOptions {
+        method,
+        seed: 1,
+        threads: 2,
+        selection,
+        progress: false,
+        cut,
+    };
+    lightcuts::render::render(prepared, &options).expect("render")
+}
