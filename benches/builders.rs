@@ -37,7 +37,7 @@ fn main() {
     for builder in [Builder::KdTree, Builder::Exhaustive] {
         let prepared = prepare();
         let start = Instant::now();
-        let trees = LightTrees::build_with(&prepared.lights, 1, builder);
+        let trees = LightTrees::build_with(&prepared.lights, 1, 1, builder);
         let seconds = start.elapsed().as_secs_f64();
         prepared.set_trees(trees);
         let (_, c) = samples(&prepared, Method::Lightcuts, Selection::Full);

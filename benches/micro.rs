@@ -50,17 +50,17 @@ fn tree_build(c: &mut Criterion) {
     let mut group = c.benchmark_group("tree");
     group.sample_size(10);
     group.bench_function("build, 1M area-light samples", |b| {
-        b.iter(|| LightTrees::build(black_box(&area), 1))
+        b.iter(|| LightTrees::build(black_box(&area), 1, 1))
     });
     group.bench_function("build, 1M lights of random normals in a cube", |b| {
-        b.iter(|| LightTrees::build(black_box(&random), 1))
+        b.iter(|| LightTrees::build(black_box(&random), 1, 1))
     });
     group.finish();
 }
 
 fn bounds_and_cut(c: &mut Criterion) {
     let lights = common::room_lights(20_000, 7);
-    let trees = LightTrees::build(&lights, 1);
+    let trees = LightTrees::build(&lights, 1, 1);
     let material = Material::diffuse("wall", Vec3::new(0.7, 0.6, 0.5));
     // A point on the room's floor, seen from the camera's side.
     let (x, n) = (Vec3::new(500.0, 0.0, 400.0), Vec3::Y);
@@ -79,6 +79,7 @@ fn bounds_and_cut(c: &mut Criterion) {
                 &trees,
                 black_box(&receiver),
                 CutSettings::default(),
+                0,
                 |kind, i| {
                     (
                         unoccluded(&lights, kind, i as usize, x, n, material.kd),

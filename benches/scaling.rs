@@ -51,7 +51,7 @@ fn main() {
             };
             let prepared = Prepared::new(scene, 0).expect("prepares");
             let start = Instant::now();
-            let trees = LightTrees::build(&prepared.lights, 1);
+            let trees = LightTrees::build(&prepared.lights, 1, 1);
             let build = start.elapsed().as_secs_f64();
             prepared.set_trees(trees);
             let options = RenderOptions::new(Method::Lightcuts, Selection::Full);

@@ -456,7 +456,6 @@ mod tests {
             bbox: Aabb::EMPTY,
             cone: Cone::of(lights[0].1),
             children: Some([0, 0]),
-            light: 0,
             clamp_distance_squared: f32::INFINITY,
         };
         for l in lights {

@@ -92,13 +92,15 @@ thread_local! {
 }
 
 /// Selects a cut through `trees` for `receiver` and returns its estimate of the reflected
-/// radiance. `visible_term(kind, light)` returns M * G * V of one light (tracing its shadow
-/// ray) and the luminance of the M * G * V that VPL clamping took from it; it is called once
-/// for each representative the cut needs, never for a cluster whose bound is zero.
+/// radiance, using the trees' representative set `set`. `visible_term(kind, light)` returns
+/// M * G * V of one light (tracing its shadow ray) and the luminance of the M * G * V that VPL
+/// clamping took from it; it is called once for each representative the cut needs, never for
+/// a cluster whose bound is zero.
 pub fn select_cut(
     trees: &LightTrees,
     receiver: &Receiver,
     settings: CutSettings,
+    set: usize,
     mut visible_term: impl FnMut(LightKind, u32) -> (Vec3, f32),
 ) -> (Vec3, CutStats) {
     let by_index = [&trees.omni, &trees.oriented, &trees.directional];
@@ -126,8 +128,8 @@ pub fn select_cut(
             if n.children.is_some() && bound == 0.0 {
                 return None;
             }
-            let (rep_value, rep_clamped) =
-                rep_value.unwrap_or_else(|| visible_term(tree.kind, n.light));
+            let (rep_value, rep_clamped) = rep_value
+                .unwrap_or_else(|| visible_term(tree.kind, tree.representative(node, set)));
             Some(Entry {
                 bound,
                 estimate: rep_value * n.intensity,
@@ -163,7 +165,7 @@ pub fn select_cut(
                 .expect("entries come from existing trees");
             let parent = &tree.nodes[top.node as usize];
             for child in parent.children.expect("only clusters are refined") {
-                let shares = tree.nodes[child as usize].light == parent.light;
+                let shares = tree.representative(child, set) == tree.representative(top.node, set);
                 if let Some(e) = visit(
                     tree,
                     top.tree,

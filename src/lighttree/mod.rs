@@ -8,4 +8,6 @@ mod tree;
 
 pub use agglomerate::{agglomerate, agglomerate_exhaustive};
 pub use cluster::ClusterBounds;
-pub use tree::{Builder, LightKind, LightTree, LightTrees, Node, TreeSizes};
+pub use tree::{
+    Builder, LightKind, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TreeSizes,
+};

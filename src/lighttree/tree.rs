@@ -33,12 +33,15 @@ pub struct Node {
     pub cone: Cone,
     /// Children, or `None` for a leaf.
     pub children: Option<[u32; 2]>,
-    /// The representative: index of one of its lights in the type's light list.
-    pub light: u32,
     /// The smallest `clamp_distance_squared` of its lights (oriented only; 0 otherwise):
     /// their G is at most cos / max(d_min^2, this).
     pub clamp_distance_squared: f32,
 }
+
+/// The most representative sets a tree holds: 4 bytes per cluster each. A pixel's eye rays
+/// use one set each, so the error of the representative choice averages out within a pixel
+/// as 1 / sqrt(sets); at 64 sets it is an eighth of one set's.
+pub const MAX_REPRESENTATIVE_SETS: usize = 64;
 
 /// The binary tree of one light type.
 #[derive(Clone, Debug)]
@@ -47,6 +50,15 @@ pub struct LightTree {
     pub kind: LightKind,
     /// Leaves (one per light, in light order) then clusters; the root is last.
     pub nodes: Vec<Node>,
+    /// Number of leaves: node i < `lights` is light i.
+    lights: usize,
+    /// Independent sets of representatives (Walter et al. 2005 choose one at random per
+    /// cluster; several independent choices let each eye ray of a pixel use its own, so that
+    /// their errors average out within the pixel instead of repeating).
+    sets: usize,
+    /// The representative of cluster `c` in set `s`, an index into the type's light list:
+    /// `representatives[(c - lights) * sets + s]`.
+    representatives: Vec<u32>,
 }
 
 /// How the trees are clustered.
@@ -61,17 +73,21 @@ pub enum Builder {
 }
 
 impl LightTree {
-    /// Builds the tree over lights described by their leaf nodes. `c2` is the size metric's
-    /// squared scene diagonal (0 for omni and directional lights). Representatives: a cluster
-    /// takes the representative of one child with probability proportional to that child's
-    /// luminous intensity, drawn from `seed` and the node's index.
+    /// Builds the tree over lights described by their leaf nodes (leaf i being light i). `c2`
+    /// is the size metric's squared scene diagonal (0 for omni and directional lights).
+    /// Representatives: in each of `sets` independent sets (1 to [`MAX_REPRESENTATIVE_SETS`]),
+    /// a cluster takes the representative of one child with probability proportional to that
+    /// child's luminous intensity, drawn from `seed` and the node's index. Set 0 draws first,
+    /// so it is the same for any number of sets.
     pub fn build(
         kind: LightKind,
         leaves: Vec<Node>,
         c2: f32,
         seed: u64,
+        sets: usize,
         builder: Builder,
     ) -> Option<LightTree> {
+        let sets = sets.clamp(1, MAX_REPRESENTATIVE_SETS);
         if leaves.is_empty() {
             return None;
         }
@@ -83,8 +99,19 @@ impl LightTree {
             Builder::KdTree => agglomerate(&bounds, c2),
             Builder::Exhaustive => agglomerate_exhaustive(&bounds, c2),
         };
+        let lights = leaves.len();
         let mut nodes = leaves;
         nodes.reserve(merges.len());
+        let mut representatives = Vec::with_capacity(merges.len() * sets);
+        // Representative of node `i` in set `s`, from the sets of the clusters merged so far.
+        let rep = |reps: &[u32], i: u32, s: usize| -> u32 {
+            let i = i as usize;
+            if i < lights {
+                i as u32
+            } else {
+                reps[(i - lights) * sets + s]
+            }
+        };
         for [a, b] in merges {
             let (na, nb) = (nodes[a as usize], nodes[b as usize]);
             let (la, lb) = (
@@ -92,18 +119,46 @@ impl LightTree {
                 luminance(nb.intensity).max(0.0),
             );
             let index = nodes.len() as u64;
-            let u = Rng::new(seed, Stream::LightTree, &[kind as u64, index]).next_f32();
+            let mut rng = Rng::new(seed, Stream::LightTree, &[kind as u64, index]);
             let p_a = if la + lb > 0.0 { la / (la + lb) } else { 0.5 };
+            // One independent draw per set, set 0 first. (Stratifying the draws across the sets
+            // by a shared shift was measured worse: neighbouring sets then agree below the
+            // first level.)
+            for s in 0..sets {
+                let child = if rng.next_f32() < p_a { a } else { b };
+                representatives.push(rep(&representatives, child, s));
+            }
             nodes.push(Node {
                 intensity: na.intensity + nb.intensity,
                 bbox: na.bbox.union(nb.bbox),
                 cone: na.cone.union(nb.cone),
                 children: Some([a, b]),
-                light: if u < p_a { na.light } else { nb.light },
                 clamp_distance_squared: na.clamp_distance_squared.min(nb.clamp_distance_squared),
             });
         }
-        Some(LightTree { kind, nodes })
+        Some(LightTree {
+            kind,
+            nodes,
+            lights,
+            sets,
+            representatives,
+        })
+    }
+
+    /// The representative of `node` in representative set `set` (taken modulo the number of
+    /// sets): an index into the type's light list. A leaf is its own light.
+    pub fn representative(&self, node: u32, set: usize) -> u32 {
+        let i = node as usize;
+        if i < self.lights {
+            node
+        } else {
+            self.representatives[(i - self.lights) * self.sets + set % self.sets]
+        }
+    }
+
+    /// The number of representative sets.
+    pub fn sets(&self) -> usize {
+        self.sets
     }
 
     /// The root's index.
@@ -121,6 +176,8 @@ pub struct TreeSizes {
     pub oriented: usize,
     /// Nodes of the directional tree.
     pub directional: usize,
+    /// Representative sets of each tree (0: no trees).
+    pub representative_sets: usize,
 }
 
 /// The trees of a scene; a type without lights has none.
@@ -135,44 +192,51 @@ pub struct LightTrees {
 }
 
 impl LightTrees {
-    /// Builds a tree for each light type present in `lights`.
-    pub fn build(lights: &LightSet, seed: u64) -> LightTrees {
-        Self::build_with(lights, seed, Builder::KdTree)
+    /// Builds a tree for each light type present in `lights`, with `sets` representative
+    /// sets (see [`LightTree::build`]).
+    pub fn build(lights: &LightSet, seed: u64, sets: usize) -> LightTrees {
+        Self::build_with(lights, seed, sets, Builder::KdTree)
     }
 
     /// Builds a tree for each light type present in `lights`, clustered by `builder`.
-    pub fn build_with(lights: &LightSet, seed: u64, builder: Builder) -> LightTrees {
+    pub fn build_with(lights: &LightSet, seed: u64, sets: usize, builder: Builder) -> LightTrees {
         let omni = lights
             .omni
             .iter()
-            .enumerate()
-            .map(|(i, l)| leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z), i))
+            .map(|l| leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z)))
             .collect();
         let oriented: Vec<Node> = lights
             .oriented
             .iter()
-            .enumerate()
-            .map(|(i, l)| Node {
+            .map(|l| Node {
                 clamp_distance_squared: l.clamp_distance_squared,
-                ..leaf(l.intensity, Aabb::point(l.position), Cone::of(l.normal), i)
+                ..leaf(l.intensity, Aabb::point(l.position), Cone::of(l.normal))
             })
             .collect();
         let directional = lights
             .directional
             .iter()
-            .enumerate()
-            .map(|(i, l)| leaf(l.intensity, Aabb::point(l.direction), Cone::of(Vec3::Z), i))
+            .map(|l| leaf(l.intensity, Aabb::point(l.direction), Cone::of(Vec3::Z)))
             .collect();
         let c2 = oriented
             .iter()
             .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
             .diagonal_squared();
         let (omni, (oriented, directional)) = rayon::join(
-            || LightTree::build(LightKind::Omni, omni, 0.0, seed, builder),
+            || LightTree::build(LightKind::Omni, omni, 0.0, seed, sets, builder),
             || {
                 rayon::join(
-                    || LightTree::build(LightKind::Oriented, oriented, c2, seed, builder),
-                    || LightTree::build(LightKind::Directional, directional, 0.0, seed, builder),
+                    || LightTree::build(LightKind::Oriented, oriented, c2, seed, sets, builder),
+                    || {
+                        LightTree::build(
+                            LightKind::Directional,
+                            directional,
+                            0.0,
+                            seed,
+                            sets,
+                            builder,
+                        )
+                    },
                 )
             },
         );
@@ -197,17 +261,17 @@ impl LightTrees {
             omni: n(&self.omni),
             oriented: n(&self.oriented),
             directional: n(&self.directional),
+            representative_sets: self.iter().next().map_or(0, LightTree::sets),
         }
     }
 }
 
-fn leaf(intensity: Vec3, bbox: Aabb, cone: Cone, light: usize) -> Node {
+fn leaf(intensity: Vec3, bbox: Aabb, cone: Cone) -> Node {
     Node {
         intensity,
         bbox,
         cone,
         children: None,
-        light: light as u32,
         clamp_distance_squared: 0.0,
     }
 }
@@ -242,8 +306,9 @@ mod tests {
 
     #[test]
     fn cluster_intensity_is_the_sum_of_its_children_and_bounds_nest() {
-        let trees = LightTrees::build(&lights(2000), 1);
+        let trees = LightTrees::build(&lights(2000), 1, 4);
         assert_eq!(trees.sizes().directional, 1);
+        assert_eq!(trees.sizes().representative_sets, 4);
         for tree in trees.iter() {
             let n = tree.nodes.len().div_ceil(2);
             for (i, node) in tree.nodes.iter().enumerate() {
@@ -254,10 +319,13 @@ mod tests {
                 let (ca, cb) = (tree.nodes[a as usize], tree.nodes[b as usize]);
                 assert_eq!(node.intensity, ca.intensity + cb.intensity, "node {i}");
                 assert_eq!(node.bbox, ca.bbox.union(cb.bbox));
-                assert!(
-                    node.light == ca.light || node.light == cb.light,
-                    "the representative is a child's"
-                );
+                for set in 0..tree.sets() {
+                    let r = tree.representative(i as u32, set);
+                    assert!(
+                        r == tree.representative(a, set) || r == tree.representative(b, set),
+                        "node {i}, set {set}: the representative is a child's"
+                    );
+                }
             }
             // The root holds every light: its intensity is the sum over all of them (to f32
             // rounding of the different summation order).
@@ -282,11 +350,55 @@ mod tests {
         });
         let n = 20_000;
         let bright = (0..n)
-            .filter(|&s| LightTrees::build(&set, s).omni.unwrap().nodes[2].light == 1)
+            .filter(|&s| {
+                LightTrees::build(&set, s, 1)
+                    .omni
+                    .unwrap()
+                    .representative(2, 0)
+                    == 1
+            })
             .count();
         let f = bright as f64 / n as f64;
         // Standard deviation sqrt(0.75 * 0.25 / n) = 0.003; 5 sigma.
         assert!((f - 0.75).abs() < 0.015, "{f}");
+    }
+
+    #[test]
+    fn representative_sets_are_independent_draws_and_set_zero_does_not_depend_on_their_number() {
+        // The same two lights: over 4,000 seeds, each of 16 sets picks the bright one 3/4 of
+        // the time, and sets 0 and 1 both pick it 9/16 of the time (independence).
+        let mut set = LightSet::default();
+        for (x, i) in [(0.0, 1.0), (1.0, 3.0)] {
+            set.omni.push(OmniLight {
+                position: Vec3::X * x,
+                intensity: Vec3::splat(i),
+            });
+        }
+        let seeds = 4000;
+        let mut bright = [0u32; 16];
+        let mut both = 0;
+        for seed in 0..seeds {
+            let tree = LightTrees::build(&set, seed, 16).omni.unwrap();
+            let single = LightTrees::build(&set, seed, 1).omni.unwrap();
+            assert_eq!(tree.representative(2, 0), single.representative(2, 0));
+            for (s, count) in bright.iter_mut().enumerate() {
+                *count += (tree.representative(2, s) == 1) as u32;
+            }
+            both += (tree.representative(2, 0) == 1 && tree.representative(2, 1) == 1) as u32;
+        }
+        let n = seeds as f64;
+        // Standard deviations sqrt(0.75 * 0.25 / n) = 0.0068 and sqrt(0.5625 * 0.4375 / n) =
+        // 0.0078; 5 sigma.
+        for (s, &count) in bright.iter().enumerate() {
+            let f = count as f64 / n;
+            assert!((f - 0.75).abs() < 0.035, "set {s}: {f}");
+        }
+        let f = both as f64 / n;
+        assert!((f - 0.5625).abs() < 0.04, "sets 0 and 1 together: {f}");
+        // A leaf is its own representative in every set; set indices wrap around.
+        let tree = LightTrees::build(&set, 1, 16).omni.unwrap();
+        assert_eq!(tree.representative(1, 9), 1);
+        assert_eq!(tree.representative(2, 16 + 3), tree.representative(2, 3));
     }
 
     #[test]
@@ -296,7 +408,7 @@ mod tests {
             position: Vec3::ZERO,
             intensity: Vec3::ONE,
         });
-        let trees = LightTrees::build(&set, 1);
+        let trees = LightTrees::build(&set, 1, 1);
         assert!(trees.oriented.is_none() && trees.directional.is_none());
         assert_eq!(trees.sizes().omni, 1);
     }

@@ -229,18 +229,19 @@ impl LightBvh<'_> {
         let tree = self.by_index()[chosen].expect("a tree of positive importance exists");
         let mut p = r[chosen] / total;
         u = ((target - below) / r[chosen]).clamp(0.0, ONE_MINUS_EPSILON);
-        let mut node = &tree.nodes[tree.root() as usize];
-        while node.children.is_some() {
+        let mut index = tree.root();
+        while tree.nodes[index as usize].children.is_some() {
             *visited += 2;
-            let ([a, b], [pa, pb]) = split(tree, node, sp)?;
+            let ([a, b], [pa, pb]) = split(tree, &tree.nodes[index as usize], sp)?;
             if u < pa {
-                (node, p, u) = (&tree.nodes[a as usize], p * pa, u / pa);
+                (index, p, u) = (a, p * pa, u / pa);
             } else {
-                (node, p, u) = (&tree.nodes[b as usize], p * pb, (u - pa) / pb);
+                (index, p, u) = (b, p * pb, (u - pa) / pb);
             }
             u = u.clamp(0.0, ONE_MINUS_EPSILON);
         }
-        Some((tree.kind, node.light, p))
+        // Leaf i is light i.
+        Some((tree.kind, index, p))
     }
 
     /// Every light the descents at `sp` can reach with its probability, by the same choices
@@ -260,7 +261,7 @@ impl LightBvh<'_> {
             while let Some((index, p)) = stack.pop() {
                 let node = &tree.nodes[index as usize];
                 if node.children.is_none() {
-                    lights.push((tree.kind, node.light, p));
+                    lights.push((tree.kind, index, p));
                     continue;
                 }
                 match split(tree, node, sp) {
@@ -363,7 +364,6 @@ mod tests {
                 bbox: crate::math::Aabb::EMPTY,
                 cone: crate::math::Cone::of(unit(&mut f)),
                 children: Some([0, 0]),
-                light: 0,
                 clamp_distance_squared: if f() < 0.5 { 0.0 } else { f() * f() },
             };
             let mut set = LightSet::default();
@@ -443,7 +443,7 @@ mod tests {
     #[test]
     fn descents_draw_each_light_with_the_probability_the_traversal_gives() {
         let lights = lights();
-        let trees = LightTrees::build(&lights, 1);
+        let trees = LightTrees::build(&lights, 1, 1);
         let device = Arc::new(embree::Device::new(1).unwrap());
         let rays = embree::Scene::new(device, &[], &[]).unwrap();
         let bvh = LightBvh {

@@ -26,12 +26,14 @@ pub struct Lightcuts<'a> {
 }
 
 impl Integrator for Lightcuts<'_> {
-    fn radiance(&self, sp: &ShadingPoint, _key: SampleKey, counters: &mut Counters) -> Vec3 {
+    fn radiance(&self, sp: &ShadingPoint, key: SampleKey, counters: &mut Counters) -> Vec3 {
         let mut shadow_rays = 0;
+        // Each eye ray of a pixel has its own representatives, so that their errors average.
         let (radiance, cut) = select_cut(
             self.trees,
             &sp.receiver(),
             self.settings,
+            key.sample as usize,
             |kind, light| match sp.term(self.lights, kind, light) {
                 Some(t) => {
                     shadow_rays += 1;
