@@ -1,5 +1,5 @@
 //! Criterion micro-benchmarks of the pieces lightcuts spends its time in: the light-tree build
-//! (1,000,000 lights), one cluster bound, one cut selection (shadow rays replaced by a fixed
+//! (1,000,000 lights, with one and with 16 representative sets), one cluster bound, one cut selection (shadow rays replaced by a fixed
 //! visibility, so that only the selection is timed), and shadow rays one at a time against a
 //! coherent batch.
 //!
@@ -52,6 +52,11 @@ fn tree_build(c: &mut Criterion) {
     group.bench_function("build, 1M area-light samples", |b| {
         b.iter(|| LightTrees::build(black_box(&area), 1, 1))
     });
+    // One representative set per eye ray at 16 eye rays per pixel: 15 more draws per cluster.
+    group.bench_function(
+        "build, 1M area-light samples, 16 representative sets",
+        |b| b.iter(|| LightTrees::build(black_box(&area), 1, 16)),
+    );
     group.bench_function("build, 1M lights of random normals in a cube", |b| {
         b.iter(|| LightTrees::build(black_box(&random), 1, 1))
     });
