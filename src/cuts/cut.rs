@@ -164,8 +164,9 @@ pub fn select_cut(
                 .as_ref()
                 .expect("entries come from existing trees");
             let parent = &tree.nodes[top.node as usize];
+            let parent_light = tree.representative(top.node, set);
             for child in parent.children.expect("only clusters are refined") {
-                let shares = tree.representative(child, set) == tree.representative(top.node, set);
+                let shares = tree.representative(child, set) == parent_light;
                 if let Some(e) = visit(
                     tree,
                     top.tree,

@@ -99,26 +99,23 @@ impl LightTree {
             Builder::KdTree => agglomerate(&bounds, c2),
             Builder::Exhaustive => agglomerate_exhaustive(&bounds, c2),
         };
-        let lights = leaves.len();
-        let mut nodes = leaves;
-        nodes.reserve(merges.len());
-        let mut representatives = Vec::with_capacity(merges.len() * sets);
-        // Representative of node `i` in set `s`, from the sets of the clusters merged so far.
-        let rep = |reps: &[u32], i: u32, s: usize| -> u32 {
-            let i = i as usize;
-            if i < lights {
-                i as u32
-            } else {
-                reps[(i - lights) * sets + s]
-            }
+        // Filled as the clusters are merged: a new cluster's representatives are looked up
+        // in its children, which are already in place.
+        let mut tree = LightTree {
+            kind,
+            lights: leaves.len(),
+            nodes: leaves,
+            sets,
+            representatives: Vec::with_capacity(merges.len() * sets),
         };
+        tree.nodes.reserve(merges.len());
         for [a, b] in merges {
-            let (na, nb) = (nodes[a as usize], nodes[b as usize]);
+            let (na, nb) = (tree.nodes[a as usize], tree.nodes[b as usize]);
             let (la, lb) = (
                 luminance(na.intensity).max(0.0),
                 luminance(nb.intensity).max(0.0),
             );
-            let index = nodes.len() as u64;
+            let index = tree.nodes.len() as u64;
             let mut rng = Rng::new(seed, Stream::LightTree, &[kind as u64, index]);
             let p_a = if la + lb > 0.0 { la / (la + lb) } else { 0.5 };
             // One independent draw per set, set 0 first. (Stratifying the draws across the sets
@@ -126,9 +123,10 @@ impl LightTree {
             // first level.)
             for s in 0..sets {
                 let child = if rng.next_f32() < p_a { a } else { b };
-                representatives.push(rep(&representatives, child, s));
+                let r = tree.representative(child, s);
+                tree.representatives.push(r);
             }
-            nodes.push(Node {
+            tree.nodes.push(Node {
                 intensity: na.intensity + nb.intensity,
                 bbox: na.bbox.union(nb.bbox),
                 cone: na.cone.union(nb.cone),
@@ -136,13 +134,7 @@ impl LightTree {
                 clamp_distance_squared: na.clamp_distance_squared.min(nb.clamp_distance_squared),
             });
         }
-        Some(LightTree {
-            kind,
-            nodes,
-            lights,
-            sets,
-            representatives,
-        })
+        Some(tree)
     }
 
     /// The representative of `node` in representative set `set` (taken modulo the number of
