@@ -260,6 +260,11 @@ fn lightcuts_statistics_and_pictures() {
             >= json["shadow_rays_per_eye_ray"].as_f64().unwrap()
     );
     assert!(json["seconds"]["tree"].as_f64().unwrap() > 0.0);
+    let at_max = json["fraction_at_max_cut"].as_f64().unwrap();
+    assert!(
+        (0.0..=1.0).contains(&at_max),
+        "fraction at max_cut {at_max}"
+    );
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&cuts).unwrap()));
     let info = decoder.read_info().unwrap().info().clone();
     assert!(

@@ -192,3 +192,104 @@ fn directional_lights_and_no_lights_at_all() {
         }
     }
 }
+
+#[test]
+fn the_fast_tree_builder_cuts_as_small_as_exact_greedy_clustering() {
+    use lightcuts::lighttree::{Builder, LightTrees};
+    // Average cut at threshold 0.02 with trees from each builder: the locally-ordered builder's
+    // may be at most 10% larger than exact greedy clustering's (issue 10).
+    type Make = fn() -> Prepared;
+    let scenes: [(&str, Make); 2] = [
+        ("Cornell box", || cornell(48, 36)),
+        ("room, 4,000 lights", || room(48, 36, 4000)),
+    ];
+    for (name, make) in scenes {
+        let cut = |builder| {
+            let prepared = make();
+            let trees = LightTrees::build_with(&prepared.lights, 1, 1, builder);
+            assert!(prepared.set_trees(trees));
+            let c = run(
+                &prepared,
+                Method::Lightcuts,
+                Selection::Full,
+                CutSettings::default(),
+            )
+            .counters;
+            c.cut_nodes as f64 / c.shading_points as f64
+        };
+        let (fast, greedy) = (cut(Builder::LocallyOrdered), cut(Builder::Greedy));
+        eprintln!("{name}: average cut {fast:.1} (locally ordered) against {greedy:.1} (greedy)");
+        assert!(
+            fast <= 1.1 * greedy,
+            "{name}: average cut {fast:.1} against exact greedy's {greedy:.1}"
+        );
+    }
+}
+
+#[test]
+fn clusters_that_cannot_contribute_take_no_place_in_the_cut() {
+    use glam::Vec3;
+    use lightcuts::lights::{LightSet, OmniLight};
+    // 500 lights under a floor that faces up: every cluster's bound is 0 at every shading
+    // point, so no cut holds any cluster and no shadow ray is traced.
+    let dir = Dir::new();
+    dir.write("floor.obj", common::FLOOR_OBJ);
+    let path = dir.write("scene.toml", common::floor_scene(16, 12, ""));
+    let mut scene = Scene::load(&path).unwrap();
+    scene.lights = LightSet {
+        omni: (0..500)
+            .map(|i| OmniLight {
+                position: Vec3::new(i as f32 - 250.0, -10.0 - i as f32, 3.0 * i as f32 - 700.0),
+                intensity: Vec3::splat(1e4),
+            })
+            .collect(),
+        ..LightSet::default()
+    };
+    let prepared = Prepared::new(scene, 2).unwrap();
+    let tight = CutSettings {
+        threshold: 0.02,
+        max_cut: 1,
+    };
+    let c = run(&prepared, Method::Lightcuts, Selection::Full, tight).counters;
+    assert!(c.shading_points > 0);
+    assert_eq!((c.cut_nodes, c.shadow_rays, c.at_max_cut), (0, 0, 0));
+}
+
+#[test]
+fn cuts_stopped_by_max_cut_are_counted_and_marked() {
+    // One eye ray per pixel, so that a pixel's cut size is its one cut's. Refinement takes the
+    // same steps whatever the limit, and a step changes the cut's size by -1, 0 or +1: a cut
+    // that ends larger than m without a limit passes through m, so with limit m it stops there
+    // and is marked; and a marked cut holds exactly m clusters.
+    let prepared = cornell(32, 24);
+    let render = |max_cut| {
+        let cut = CutSettings {
+            threshold: 0.02,
+            max_cut,
+        };
+        run(&prepared, Method::Lightcuts, Selection::Full, cut)
+    };
+    let m = 16;
+    let (limited, free) = (render(m), render(u32::MAX));
+    assert_eq!(free.counters.at_max_cut, 0);
+    assert!(free.at_max_cut.iter().all(|&a| !a));
+    let marked = limited.at_max_cut.iter().filter(|&&a| a).count();
+    assert_eq!(marked as u64, limited.counters.at_max_cut);
+    assert!(
+        marked > 0,
+        "some of the Cornell box needs more than {m} clusters"
+    );
+    for (i, (&at_max, &size)) in limited
+        .at_max_cut
+        .iter()
+        .zip(&limited.cut_sizes)
+        .enumerate()
+    {
+        if free.cut_sizes[i] > m as f32 {
+            assert!(at_max, "pixel {i}: cut of {} unmarked", free.cut_sizes[i]);
+        }
+        if at_max {
+            assert_eq!(size, m as f32, "pixel {i}");
+        }
+    }
+}

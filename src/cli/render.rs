@@ -6,7 +6,9 @@ use std::time::Instant;
 use clap::Args;
 
 use crate::error::{Error, Result};
-use crate::image::{Scale, check_writable, write_exr, write_false_color, write_png, write_sparse};
+use crate::image::{
+    Marks, Scale, check_writable, write_exr, write_false_color_marked, write_png, write_sparse,
+};
 use crate::render::{
     IndirectReport, Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection, render,
 };
@@ -227,11 +229,17 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         match (aov, &output.pixels) {
             (Aov::CutSize, Pixels::Image(image)) => {
                 let top = output.cut_sizes.iter().copied().fold(10.0f32, f32::max);
-                write_false_color(
+                // Pixels whose cut stopped at max_cut are red: there the threshold was not met.
+                let marks = Marks {
+                    pixels: &output.at_max_cut,
+                    label: "at max cut",
+                };
+                write_false_color_marked(
                     path,
                     image.width,
                     image.height,
                     &output.cut_sizes,
+                    Some(marks),
                     Scale::Log { min: 1.0, max: top },
                     "cut size",
                 )?;
@@ -275,6 +283,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         shadow_rays_per_second: c.shadow_rays as f64 / output.seconds.max(1e-9),
         avg_cut_size: c.cut_nodes as f64 / c.shading_points.max(1) as f64,
         max_cut_size: c.max_cut,
+        fraction_at_max_cut: c.at_max_cut as f64 / c.shading_points.max(1) as f64,
         nodes_visited_per_eye_ray: c.nodes_visited as f64 / c.eye_rays.max(1) as f64,
         seconds: Seconds {
             load: load_seconds,

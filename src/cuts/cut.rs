@@ -32,12 +32,15 @@ impl Default for CutSettings {
 /// What one cut cost, and what VPL clamping took from its estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CutStats {
-    /// Clusters in the final cut (those dropped for a zero bound included).
+    /// Clusters in the final cut: those dropped for a zero bound take no place in it (they
+    /// cost no shadow ray and their contribution is exactly 0).
     pub size: u32,
     /// Nodes whose bound and estimate were computed.
     pub nodes_visited: u32,
     /// The cut's estimate of the luminance that clamping removed.
     pub clamped: f32,
+    /// Whether refinement stopped at `max_cut` with a bound still over the threshold.
+    pub at_max_cut: bool,
 }
 
 /// A refinable cluster of the cut.
@@ -118,7 +121,6 @@ pub fn select_cut(
                          stats: &mut CutStats|
          -> Option<Entry> {
             stats.nodes_visited += 1;
-            stats.size += 1;
             let n = &tree.nodes[node as usize];
             let bound = if n.children.is_some() {
                 cluster_bound(tree.kind, receiver, n)
@@ -128,6 +130,7 @@ pub fn select_cut(
             if n.children.is_some() && bound == 0.0 {
                 return None;
             }
+            stats.size += 1;
             let (rep_value, rep_clamped) = rep_value
                 .unwrap_or_else(|| visible_term(tree.kind, tree.representative(node, set)));
             Some(Entry {
@@ -153,8 +156,11 @@ pub fn select_cut(
             }
         }
         while let Some(&top) = heap.peek() {
-            if top.bound <= settings.threshold * luminance(total) || stats.size >= settings.max_cut
-            {
+            if top.bound <= settings.threshold * luminance(total) {
+                break;
+            }
+            if stats.size >= settings.max_cut {
+                stats.at_max_cut = true;
                 break;
             }
             heap.pop();

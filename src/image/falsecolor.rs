@@ -100,6 +100,30 @@ pub fn write_false_color(
     scale: Scale,
     label: &str,
 ) -> Result<()> {
+    write_false_color_marked(path, width, height, values, None, scale, label)
+}
+
+/// Pixels drawn in [`MARKED`] red instead of their value's colour, with a red swatch and
+/// `label` at the foot of the legend (for example the pixels whose cut stopped at `max_cut`).
+#[derive(Clone, Copy, Debug)]
+pub struct Marks<'a> {
+    /// One flag per pixel, row-major like the values.
+    pub pixels: &'a [bool],
+    /// What a red pixel means.
+    pub label: &'a str,
+}
+
+/// [`write_false_color`] with some pixels marked (see [`Marks`]); a `marks.pixels` length
+/// other than `width` x `height` is an [`Error::Usage`].
+pub fn write_false_color_marked(
+    path: &Path,
+    width: usize,
+    height: usize,
+    values: &[f32],
+    marks: Option<Marks>,
+    scale: Scale,
+    label: &str,
+) -> Result<()> {
     if width == 0 || height == 0 {
         return Err(Error::Usage(format!(
             "false-colour image must not be empty (got {width}x{height})"
@@ -111,8 +135,16 @@ pub fn write_false_color(
             values.len()
         )));
     }
+    if let Some(m) = marks
+        && m.pixels.len() != values.len()
+    {
+        return Err(Error::Usage(format!(
+            "false-colour image of {width}x{height} pixels given {} marks",
+            m.pixels.len()
+        )));
+    }
     scale.validate()?;
-    let layout = Layout::new(width, height, scale, label);
+    let layout = Layout::new(width, height, scale, label, marks.map(|m| m.label));
     // Checked before allocating: the canvas of a too-wide picture could overflow usize.
     let too_large = || {
         Error::Usage(format!(
@@ -125,7 +157,9 @@ pub fn write_false_color(
 
     let mut canvas = Canvas::new(layout.width, layout.height);
     for (i, &v) in values.iter().enumerate() {
-        canvas.fill_rect(i % width, i / width, 1, 1, scale.colour(v));
+        let marked = marks.is_some_and(|m| m.pixels[i]);
+        let colour = if marked { MARKED } else { scale.colour(v) };
+        canvas.fill_rect(i % width, i / width, 1, 1, colour);
     }
     layout.draw_legend(&mut canvas);
     write_rgb8(path, out_width, out_height, &canvas.rgb)
@@ -134,6 +168,8 @@ pub fn write_false_color(
 const BACKGROUND: [u8; 3] = [255, 255, 255];
 const TEXT: [u8; 3] = [0, 0, 0];
 const NON_FINITE: [u8; 3] = [255, 0, 255];
+/// The colour of marked pixels: pure red is not on the viridis ramp.
+pub const MARKED: [u8; 3] = [255, 0, 0];
 
 /// Viridis (van der Walt and Smith, matplotlib 2.0's default colour map; CC0), every 15th entry
 /// of its 256-entry sRGB table, so that the 18 points sit at t = k/17. Linear interpolation
@@ -391,10 +427,18 @@ struct Layout {
     /// From the minimum (bottom) to the maximum (top).
     ticks: Vec<Tick>,
     tick_text_x: usize,
+    /// The marks' swatch (top row) and label, under the bar.
+    mark: Option<(usize, String)>,
 }
 
 impl Layout {
-    fn new(image_width: usize, image_height: usize, scale: Scale, label: &str) -> Layout {
+    fn new(
+        image_width: usize,
+        image_height: usize,
+        scale: Scale,
+        label: &str,
+        mark: Option<&str>,
+    ) -> Layout {
         // Text about 1/37 of the image's height on large images, never below 14 px.
         let unit = (image_height / 256).max(2);
         let pad = 4 * unit;
@@ -402,7 +446,13 @@ impl Layout {
         let height = image_height.max(MIN_HEIGHT_UNITS * unit);
         // Half a glyph of margin at both ends of the bar: the end labels are centred on them.
         let bar_top = pad + glyph_height + pad + glyph_height / 2;
-        let bar_bottom = height - pad - glyph_height / 2;
+        // The marks' key, a swatch and its label, takes a row of text under the bar.
+        let key_height = if mark.is_some() {
+            glyph_height + pad
+        } else {
+            0
+        };
+        let bar_bottom = height - pad - glyph_height / 2 - key_height;
         // Marks left of the bar, text right of it: a mark next to the text would read as a
         // minus sign.
         let mark_x = image_width + pad;
@@ -415,7 +465,10 @@ impl Layout {
             .map(|t| text_width(&t.text, unit))
             .max()
             .unwrap_or(0);
-        let content = text_width(label, unit).max(tick_text_x - mark_x + tick_text_width);
+        let key_width = mark.map_or(0, |m| tick_text_x - mark_x + text_width(m, unit));
+        let content = text_width(label, unit)
+            .max(tick_text_x - mark_x + tick_text_width)
+            .max(key_width);
         Layout {
             width: mark_x + content + pad,
             height,
@@ -430,6 +483,7 @@ impl Layout {
             bar_bottom,
             ticks,
             tick_text_x,
+            mark: mark.map(|m| (height - pad - glyph_height, m.to_string())),
         }
     }
 
@@ -445,6 +499,10 @@ impl Layout {
             canvas.fill_rect(self.mark_x, tick.y - u / 2, 2 * u, u, TEXT);
             let text_y = tick.y - GLYPH_HEIGHT * u / 2;
             canvas.draw_text(self.tick_text_x, text_y, &tick.text, u);
+        }
+        if let Some((y, text)) = &self.mark {
+            canvas.fill_rect(self.bar_x, *y, self.bar_width, GLYPH_HEIGHT * u, MARKED);
+            canvas.draw_text(self.tick_text_x, *y, text, u);
         }
     }
 }
@@ -657,6 +715,43 @@ mod tests {
     }
 
     #[test]
+    fn marked_pixels_are_red_with_a_red_key_under_the_bar() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f.png");
+        let (w, h) = (32, 24);
+        let marked: Vec<bool> = (0..w * h).map(|i| i % 7 == 0).collect();
+        let scale = Scale::Log { min: 1.0, max: 1e3 };
+        let marks = Marks {
+            pixels: &marked,
+            label: "at max cut",
+        };
+        write_false_color_marked(&path, w, h, &[5.0; 32 * 24], Some(marks), scale, "cut").unwrap();
+        let png = Decoded::read(&path);
+        let layout = Layout::new(w, h, scale, "cut", Some("at max cut"));
+        assert_eq!((png.width, png.height), (layout.width, layout.height));
+        for (i, &m) in marked.iter().enumerate() {
+            let c = png.at(i % w, i / w);
+            assert_eq!(c == MARKED, m, "pixel {i}: {c:?}");
+        }
+        let (y, _) = layout.mark.clone().unwrap();
+        assert!(y >= layout.bar_bottom, "the key is under the bar");
+        assert_eq!(png.at(layout.bar_x, y), MARKED);
+        let right = layout.tick_text_x + text_width("at max cut", layout.unit);
+        assert!(right <= png.width);
+        let bottom = y + GLYPH_HEIGHT * layout.unit;
+        assert!(png.text_pixels(layout.tick_text_x, y, right, bottom) > 40);
+        // A mark per pixel or none.
+        let short = Marks {
+            pixels: &marked[1..],
+            label: "x",
+        };
+        assert!(
+            write_false_color_marked(&path, w, h, &[5.0; 32 * 24], Some(short), scale, "c")
+                .is_err()
+        );
+    }
+
+    #[test]
     fn picture_is_larger_and_keeps_the_image_pixels() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f.png");
@@ -719,7 +814,7 @@ mod tests {
         let scale = Scale::Log { min: 1.0, max: 1e4 };
         write_false_color(&path, w, h, &[5.0; 32 * 24], scale, "cut size").unwrap();
         let png = Decoded::read(&path);
-        let layout = Layout::new(w, h, scale, "cut size");
+        let layout = Layout::new(w, h, scale, "cut size", None);
         assert_eq!((png.width, png.height), (layout.width, layout.height));
         let u = layout.unit;
 

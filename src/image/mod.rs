@@ -9,7 +9,7 @@ mod sparse;
 
 pub use compare::{Comparison, compare, luminance_floor, relative_errors};
 pub use exr_io::{read_exr, write_exr};
-pub use falsecolor::{Scale, write_false_color};
+pub use falsecolor::{MARKED, Marks, Scale, write_false_color, write_false_color_marked};
 pub use png_out::{write_png, write_rgb8};
 pub use sparse::{read_sparse, write_sparse};
 

@@ -10,14 +10,11 @@
 //! by cluster index. `agglomerate_exhaustive` finds each nearest neighbour by scanning every
 //! cluster; the tests check that the unbounded kd-tree search gives the same merges.
 //!
-//! Once oriented clusters have wide cones, the angular term of the metric is about the same
-//! for every candidate and intensities spread over orders of magnitude weaken the bound, so
-//! an exact search visits most of the tree. `agglomerate` therefore stops each best-first
-//! search after `MAX_LEAVES` kd-tree leaves, in order of their lower bounds, keeping the best
-//! candidate found: an approximate greedy clustering whose cuts docs/benchmarks.md compares
-//! with the exact one (average cut 519.5 against 516.3 on the 20,000-light room). Above
-//! `GROUPED_ABOVE` lights it clusters in two levels instead (`agglomerate_grouped`), trading
-//! some cut size for a build that stays near-linear.
+//! This is the oracle: `LocallyOrdered` (locally_ordered.rs) is the builder renderings use,
+//! and the builders benchmark and tests hold its cuts against this one's. Once oriented
+//! clusters have wide cones, the angular term of the metric is about the same for every
+//! candidate and the search bound prunes little, so the exact search grows faster than
+//! n log n (docs/benchmarks.md, "Tree builders").
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -31,11 +28,6 @@ const DEAD: u32 = u32::MAX;
 const NONE: u32 = u32::MAX;
 /// Clusters per kd-tree leaf.
 const LEAF_SIZE: usize = 8;
-/// A kd-tree node whose largest intensity exceeds its smallest by more than this factor is
-/// split by intensity.
-const INTENSITY_SPREAD: f32 = f32::INFINITY;
-/// kd-tree leaves a nearest-neighbour search of `agglomerate` visits at most.
-pub const MAX_LEAVES: u32 = 64;
 
 /// A candidate merge: `a`'s nearest neighbour is `b` at metric `size`.
 #[derive(Clone, Copy, Debug)]
@@ -71,120 +63,11 @@ fn better(x: (f32, u32), best: (f32, u32)) -> bool {
     x.0 < best.0 || (x.0 == best.0 && x.1 < best.1)
 }
 
-/// The merges of greedy agglomerative clustering of `leaves`: entry k makes cluster
+/// The merges of exact greedy agglomerative clustering of `leaves`: entry k makes cluster
 /// `leaves.len() + k` from the two clusters it names. `c2` is the squared scene diagonal of
-/// the size metric (0 to ignore cones).
+/// the size metric (0 to ignore cones). The oracle the fast builder is measured against.
 pub fn agglomerate(leaves: &[ClusterBounds], c2: f32) -> Vec<[u32; 2]> {
-    if leaves.len() <= GROUPED_ABOVE {
-        return greedy(leaves, c2, Search::KdTree(MAX_LEAVES));
-    }
-    agglomerate_grouped(leaves, c2, GROUP)
-}
-
-/// Above this many lights `agglomerate` clusters in two levels (`agglomerate_grouped`): 46
-/// times faster at 100,000 lights, for 11% more shadow rays (docs/benchmarks.md).
-pub const GROUPED_ABOVE: usize = 1 << 15;
-/// Lights per group of `agglomerate_grouped` (a power of two: median splits halve).
-pub const GROUP: usize = 128;
-
-/// Greedy clustering in two levels, for many lights: the lights are split top-down at the
-/// median of the widest key dimension (as the kd-tree splits) into groups of at most `group`,
-/// each group is clustered exactly (exhaustive search, in parallel), and then the groups'
-/// roots are clustered with the kd-tree search. Most merges are made inside small groups,
-/// exact, cheap and cache-resident; but no two lights of different groups meet before their
-/// groups' roots do, which costs cut size (docs/benchmarks.md).
-pub fn agglomerate_grouped(leaves: &[ClusterBounds], c2: f32, group: usize) -> Vec<[u32; 2]> {
-    let n = leaves.len();
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    let mut groups = Vec::new();
-    partition(leaves, &mut order, 0, group.max(2), c2.sqrt(), &mut groups);
-    let local: Vec<Vec<[u32; 2]>> = groups
-        .par_iter()
-        .map(|&(start, end)| {
-            let bounds: Vec<ClusterBounds> = order[start..end]
-                .iter()
-                .map(|&i| leaves[i as usize])
-                .collect();
-            greedy(&bounds, c2, Search::Exhaustive)
-        })
-        .collect();
-    // Renumber: a group's leaves are its lights; its clusters follow all earlier groups'.
-    let mut merges = Vec::with_capacity(n - 1);
-    let mut clusters: Vec<ClusterBounds> = leaves.to_vec();
-    let mut roots = Vec::with_capacity(groups.len());
-    for (&(start, end), group_merges) in groups.iter().zip(&local) {
-        let size = (end - start) as u32;
-        let base = (n + merges.len()) as u32;
-        let global = |id: u32| {
-            if id < size {
-                order[start + id as usize]
-            } else {
-                base + (id - size)
-            }
-        };
-        for &[a, b] in group_merges {
-            let (a, b) = (global(a), global(b));
-            merges.push([a, b]);
-            clusters.push(clusters[a as usize].union(&clusters[b as usize]));
-        }
-        // The group's root: its last cluster, or its one light.
-        roots.push(if group_merges.is_empty() {
-            order[start]
-        } else {
-            (n + merges.len() - 1) as u32
-        });
-    }
-    let root_bounds: Vec<ClusterBounds> = roots.iter().map(|&r| clusters[r as usize]).collect();
-    let base = (n + merges.len()) as u32;
-    let count = roots.len() as u32;
-    for [a, b] in greedy(&root_bounds, c2, Search::KdTree(MAX_LEAVES)) {
-        let global = |id: u32| {
-            if id < count {
-                roots[id as usize]
-            } else {
-                base + (id - count)
-            }
-        };
-        merges.push([global(a), global(b)]);
-    }
-    merges
-}
-
-/// Splits `order[..]` (starting at `offset`) into groups of at most `group`, as (start, end).
-fn partition(
-    leaves: &[ClusterBounds],
-    order: &mut [u32],
-    offset: usize,
-    group: usize,
-    c: f32,
-    out: &mut Vec<(usize, usize)>,
-) {
-    if order.len() <= group {
-        out.push((offset, offset + order.len()));
-        return;
-    }
-    let (mut centres, mut axes) = (Aabb::EMPTY, Aabb::EMPTY);
-    for &i in order.iter() {
-        let l = &leaves[i as usize];
-        centres = centres.union(Aabb::point(l.bbox.centre()));
-        axes = axes.union(Aabb::point(l.cone.axis * c));
-    }
-    let (ec, ea) = (centres.extent(), axes.extent());
-    let widths = [ec.x, ec.y, ec.z, ea.x, ea.y, ea.z];
-    let dim = (0..6).fold(0, |best, d| if widths[d] > widths[best] { d } else { best });
-    let key = |i: u32| {
-        let l = &leaves[i as usize];
-        if dim < 3 {
-            l.bbox.centre()[dim]
-        } else {
-            l.cone.axis[dim - 3]
-        }
-    };
-    let mid = order.len() / 2;
-    order.select_nth_unstable_by(mid, |&p, &q| key(p).total_cmp(&key(q)).then(p.cmp(&q)));
-    let (lo, hi) = order.split_at_mut(mid);
-    partition(leaves, lo, offset, group, c, out);
-    partition(leaves, hi, offset + mid, group, c, out);
+    greedy(leaves, c2, Search::KdTree)
 }
 
 /// The same merges, each nearest neighbour found by scanning every cluster: quadratic, the
@@ -195,8 +78,9 @@ pub fn agglomerate_exhaustive(leaves: &[ClusterBounds], c2: f32) -> Vec<[u32; 2]
 
 #[derive(Clone, Copy, PartialEq)]
 enum Search {
-    /// kd-tree search visiting at most this many leaves.
-    KdTree(u32),
+    /// Best-first kd-tree search.
+    KdTree,
+    /// A scan of every cluster.
     Exhaustive,
 }
 
@@ -214,10 +98,10 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
     let mut kd = KdTree::build(&clusters, &alive_ids, c2);
 
     let initial: Vec<Candidate> = match search {
-        Search::KdTree(max) => (0..n as u32)
+        Search::KdTree => (0..n as u32)
             .into_par_iter()
             .map_init(BinaryHeap::new, |stack, a| {
-                kd.nearest(&clusters, a, c2, max, stack)
+                kd.nearest(&clusters, a, c2, stack)
             })
             .flatten()
             .collect(),
@@ -239,7 +123,7 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
                     kd: &KdTree,
                     stack: &mut BinaryHeap<Visit>,
                     a: u32| match search {
-            Search::KdTree(max) => kd.nearest(clusters, a, c2, max, stack),
+            Search::KdTree => kd.nearest(clusters, a, c2, stack),
             Search::Exhaustive => nearest_exhaustive(clusters, alive, a, c2),
         };
         if !alive[b as usize] {
@@ -381,8 +265,8 @@ impl KdTree {
         c: f32,
     ) -> u32 {
         let index = self.nodes.len() as u32;
-        let (mut bbox, mut centres, mut axes, mut min_intensity, mut max_intensity) =
-            (Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY, f32::INFINITY, 0.0f32);
+        let (mut bbox, mut centres, mut axes, mut min_intensity) =
+            (Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY, f32::INFINITY);
         let mut cone: Option<Cone> = None;
         for &id in slots.iter() {
             let k = &clusters[id as usize];
@@ -390,7 +274,6 @@ impl KdTree {
             centres = centres.union(Aabb::point(k.bbox.centre()));
             axes = axes.union(Aabb::point(k.cone.axis * c));
             min_intensity = min_intensity.min(k.intensity);
-            max_intensity = max_intensity.max(k.intensity);
             cone = Some(cone.map_or(k.cone, |u| u.union(k.cone)));
         }
         let cone = cone.unwrap_or(Cone {
@@ -414,22 +297,16 @@ impl KdTree {
             }
             return index;
         }
-        // Intensities far apart first: the lower bound uses the node's smallest intensity, so a
-        // node mixing dim and bright clusters prunes nothing. Then the widest of the six key
-        // dimensions (centre, and axis times c), at the median.
-        let dim = if max_intensity > INTENSITY_SPREAD * min_intensity {
-            6
-        } else {
-            let (ec, ea) = (centres.extent(), axes.extent());
-            let widths = [ec.x, ec.y, ec.z, ea.x, ea.y, ea.z];
-            (0..6).fold(0, |best, d| if widths[d] > widths[best] { d } else { best })
-        };
+        // The widest of the six key dimensions (centre, and axis times c), at the median.
+        let (ec, ea) = (centres.extent(), axes.extent());
+        let widths = [ec.x, ec.y, ec.z, ea.x, ea.y, ea.z];
+        let dim = (0..6).fold(0, |best, d| if widths[d] > widths[best] { d } else { best });
         let key = |id: u32| {
             let k = &clusters[id as usize];
-            match dim {
-                0..3 => k.bbox.centre()[dim],
-                3..6 => k.cone.axis[dim - 3],
-                _ => k.intensity,
+            if dim < 3 {
+                k.bbox.centre()[dim]
+            } else {
+                k.cone.axis[dim - 3]
             }
         };
         let mid = slots.len() / 2;
@@ -501,19 +378,16 @@ impl KdTree {
             * (1.0 - 1e-5)
     }
 
-    /// `a`'s nearest live neighbour by best-first branch and bound, or the nearest among
-    /// the first `max_leaves` leaves in lower-bound order; `queue` is scratch space.
+    /// `a`'s nearest live neighbour by best-first branch and bound; `queue` is scratch space.
     fn nearest(
         &self,
         clusters: &[ClusterBounds],
         a: u32,
         c2: f32,
-        max_leaves: u32,
         queue: &mut BinaryHeap<Visit>,
     ) -> Option<Candidate> {
         let ca = &clusters[a as usize];
         let mut best = (f32::INFINITY, NONE);
-        let mut leaves = 0;
         queue.clear();
         queue.push(Visit {
             bound: 0.0,
@@ -529,10 +403,6 @@ impl KdTree {
                 continue;
             }
             if node.left == NONE {
-                if leaves == max_leaves && best.1 != NONE {
-                    break;
-                }
-                leaves += 1;
                 for &x in &self.slots[node.start as usize..node.end as usize] {
                     if x == DEAD || x == a {
                         continue;
@@ -623,7 +493,7 @@ mod tests {
         ] {
             let leaves = random_lights(n, oriented, n as u64);
             let c2 = if oriented { 3.0 * 100.0 * 100.0 } else { 0.0 };
-            let exact = greedy(&leaves, c2, Search::KdTree(u32::MAX));
+            let exact = agglomerate(&leaves, c2);
             assert_eq!(exact.len(), n.saturating_sub(1));
             assert_eq!(exact, agglomerate_exhaustive(&leaves, c2), "{n} lights");
         }
@@ -632,12 +502,7 @@ mod tests {
     #[test]
     fn every_cluster_is_merged_exactly_once() {
         let n = 3000;
-        for merges in [
-            agglomerate(&random_lights(n, true, 7), 1e4),
-            agglomerate_grouped(&random_lights(n, true, 7), 1e4, 100),
-        ] {
-            check_merges(n, &merges);
-        }
+        check_merges(n, &agglomerate(&random_lights(n, true, 7), 1e4));
     }
 
     fn check_merges(n: usize, merges: &[[u32; 2]]) {

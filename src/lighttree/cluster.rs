@@ -44,6 +44,18 @@ impl ClusterBounds {
         self.intensity * (self.bbox.diagonal_squared() + c2 * self.angular)
     }
 
+    /// `self.union(o).size(c2)`, without building the union's cone: its half-angle is all the
+    /// metric needs, and with `c2` = 0 not even that.
+    pub fn union_size(&self, o: &ClusterBounds, c2: f32) -> f32 {
+        let angular = if c2 > 0.0 {
+            let a = 1.0 - self.cone.union_half_angle(o.cone).cos();
+            c2 * a * a
+        } else {
+            0.0
+        };
+        (self.intensity + o.intensity) * (self.bbox.union(o.bbox).diagonal_squared() + angular)
+    }
+
     /// A lower bound of `self.union(o).size(c2)` that needs no cone union: the merged cone is
     /// at least as wide as either.
     pub fn union_size_lower_bound(&self, o: &ClusterBounds, c2: f32) -> f32 {

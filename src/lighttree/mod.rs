@@ -1,13 +1,15 @@
 //! Light trees (Walter et al. 2005, section 4): one binary tree per light type, built bottom-up
-//! by greedy agglomerative clustering, each node holding its cluster's total intensity,
-//! bounds and representative light.
+//! by agglomerative clustering, each node holding its cluster's total intensity, bounds and
+//! representative light.
 
 mod agglomerate;
 mod cluster;
+mod locally_ordered;
 mod tree;
 
 pub use agglomerate::{agglomerate, agglomerate_exhaustive};
 pub use cluster::ClusterBounds;
+pub use locally_ordered::{RADIUS, locally_ordered};
 pub use tree::{
     Builder, LightKind, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TreeSizes,
 };

@@ -4,8 +4,9 @@
 use glam::Vec3;
 use serde::Serialize;
 
-use super::agglomerate::{agglomerate, agglomerate_exhaustive};
+use super::agglomerate::agglomerate;
 use super::cluster::ClusterBounds;
+use super::locally_ordered::{RADIUS, locally_ordered};
 use crate::color::luminance;
 use crate::lights::LightSet;
 use crate::math::{Aabb, Cone};
@@ -64,12 +65,16 @@ pub struct LightTree {
 /// How the trees are clustered.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Builder {
-    /// Greedy agglomerative clustering with a bounded kd-tree search ([`agglomerate`]).
+    /// Parallel locally-ordered clustering along a Morton curve
+    /// ([`locally_ordered`](super::locally_ordered), window [`RADIUS`]): O(n) per round, the
+    /// builder for every light count.
     #[default]
-    KdTree,
-    /// Exact greedy clustering by exhaustive search ([`agglomerate_exhaustive`]): quadratic,
-    /// the reference the fast builder is measured against.
-    Exhaustive,
+    LocallyOrdered,
+    /// Like `LocallyOrdered` with another search radius (for the builders benchmark).
+    LocallyOrderedRadius(usize),
+    /// Exact greedy clustering ([`agglomerate`](super::agglomerate), exact kd-tree search):
+    /// the reference the fast builder is measured against; superlinear on oriented lights.
+    Greedy,
 }
 
 impl LightTree {
@@ -96,8 +101,9 @@ impl LightTree {
             .map(|l| ClusterBounds::new(l.bbox, l.cone, luminance(l.intensity).max(0.0)))
             .collect();
         let merges = match builder {
-            Builder::KdTree => agglomerate(&bounds, c2),
-            Builder::Exhaustive => agglomerate_exhaustive(&bounds, c2),
+            Builder::LocallyOrdered => locally_ordered(&bounds, c2, RADIUS),
+            Builder::LocallyOrderedRadius(r) => locally_ordered(&bounds, c2, r),
+            Builder::Greedy => agglomerate(&bounds, c2),
         };
         // Filled as the clusters are merged: a new cluster's representatives are looked up
         // in its children, which are already in place.
@@ -187,7 +193,7 @@ impl LightTrees {
     /// Builds a tree for each light type present in `lights`, with `sets` representative
     /// sets (see [`LightTree::build`]).
     pub fn build(lights: &LightSet, seed: u64, sets: usize) -> LightTrees {
-        Self::build_with(lights, seed, sets, Builder::KdTree)
+        Self::build_with(lights, seed, sets, Builder::default())
     }
 
     /// Builds a tree for each light type present in `lights`, clustered by `builder`.

@@ -32,6 +32,39 @@ impl Cone {
     /// The smallest cone holding both (exact for two cones). Symmetric: the arguments are put
     /// in a canonical order first, so that merge(a, b) and merge(b, a) give the same bits.
     pub fn union(self, o: Cone) -> Cone {
+        match self.merge(o) {
+            Merge::Holds(a) => Cone {
+                axis: a.axis,
+                half_angle: pad(a.half_angle),
+            },
+            Merge::Sphere(a) => Cone {
+                axis: a.axis,
+                half_angle: PI,
+            },
+            Merge::Spans { a, ortho, half } => {
+                // Rotate a's axis toward b's by (half - a.half_angle), in their common plane.
+                let turn = half - a.half_angle;
+                let axis = (a.axis * turn.cos() + ortho * turn.sin()).normalize();
+                Cone {
+                    axis,
+                    half_angle: pad(half),
+                }
+            }
+        }
+    }
+
+    /// `self.union(o).half_angle`, without turning the axis: the tree builders' size metric
+    /// needs only the angle.
+    pub fn union_half_angle(self, o: Cone) -> f32 {
+        match self.merge(o) {
+            Merge::Holds(a) => pad(a.half_angle),
+            Merge::Sphere(_) => PI,
+            Merge::Spans { half, .. } => pad(half),
+        }
+    }
+
+    /// How two cones combine, the inputs in canonical order (the wider first).
+    fn merge(self, o: Cone) -> Merge {
         let key = |c: &Cone| (c.half_angle, c.axis.x, c.axis.y, c.axis.z);
         let (a, b) = if key(&self).partial_cmp(&key(&o)) == Some(std::cmp::Ordering::Less) {
             (o, self)
@@ -39,43 +72,42 @@ impl Cone {
             (self, o)
         };
         let theta = angle_between(a.axis, b.axis);
-        // Every result is padded a little: `theta` and the new axis carry float error, and a
-        // bound must hold the inputs' boundary directions, not just nearly.
-        let pad = |h: f32| (h * (1.0 + 1e-6) + 1e-6).min(PI);
         if theta + b.half_angle <= a.half_angle {
-            return Cone {
-                axis: a.axis,
-                half_angle: pad(a.half_angle),
-            };
+            return Merge::Holds(a);
         }
         if theta + a.half_angle <= b.half_angle {
-            return Cone {
-                axis: b.axis,
-                half_angle: pad(b.half_angle),
-            };
+            return Merge::Holds(b);
         }
         let half = 0.5 * (a.half_angle + theta + b.half_angle);
         let ortho = (b.axis - a.axis * a.axis.dot(b.axis)).normalize_or_zero();
         if half >= PI || ortho == Vec3::ZERO {
             // Opposite axes (or wider than a sphere): everything.
-            return Cone {
-                axis: a.axis,
-                half_angle: PI,
-            };
+            return Merge::Sphere(a);
         }
-        // Rotate a's axis toward b's by (half - a.half_angle), in their common plane.
-        let turn = half - a.half_angle;
-        let axis = (a.axis * turn.cos() + ortho * turn.sin()).normalize();
-        Cone {
-            axis,
-            half_angle: pad(half),
-        }
+        Merge::Spans { a, ortho, half }
     }
 
     /// Whether unit vector `v` is in the cone.
     pub fn contains(self, v: Vec3) -> bool {
         angle_between(self.axis, v) <= self.half_angle
     }
+}
+
+/// The three ways two cones combine.
+enum Merge {
+    /// One cone holds the other.
+    Holds(Cone),
+    /// The union is every direction; the first cone's axis is kept.
+    Sphere(Cone),
+    /// The union spans both: `half` its half-angle, `ortho` the unit direction from `a`'s
+    /// axis toward the other's, in their plane.
+    Spans { a: Cone, ortho: Vec3, half: f32 },
+}
+
+/// Every union is padded a little: `theta` and the new axis carry float error, and a bound must
+/// hold the inputs' boundary directions, not just nearly.
+fn pad(h: f32) -> f32 {
+    (h * (1.0 + 1e-6) + 1e-6).min(PI)
 }
 
 #[cfg(test)]
@@ -104,6 +136,7 @@ mod tests {
             };
             let u = a.union(b);
             assert_eq!(u, b.union(a));
+            assert_eq!(u.half_angle, a.union_half_angle(b));
             // The cone's boundary directions of both inputs lie inside the union.
             for c in [a, b] {
                 let t = c.axis.any_orthonormal_vector();

@@ -23,7 +23,7 @@ pub struct Brute<'a> {
 impl Integrator for Brute<'_> {
     fn radiance(&self, sp: &ShadingPoint, _key: SampleKey, counters: &mut Counters) -> Vec3 {
         let n = self.lights.len() as u64;
-        counters.record_cut(n, n);
+        counters.record_cut(n, n, false);
         ShadowBatch::with(|batch| {
             sp.for_each_term(self.lights, |_, t, intensity| {
                 counters.shadow_rays += 1;

@@ -301,7 +301,7 @@ impl Integrator for LightBvh<'_> {
             counters.clamped_luminance += clamped;
             sum
         });
-        counters.record_cut(n as u64, visited);
+        counters.record_cut(n as u64, visited, false);
         radiance
     }
 }

@@ -48,7 +48,7 @@ impl Integrator for Lightcuts<'_> {
         );
         counters.shadow_rays += shadow_rays;
         counters.clamped_luminance += cut.clamped as f64;
-        counters.record_cut(cut.size as u64, cut.nodes_visited as u64);
+        counters.record_cut(cut.size as u64, cut.nodes_visited as u64, cut.at_max_cut);
         radiance
     }
 }

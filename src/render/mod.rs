@@ -120,6 +120,8 @@ pub struct RenderOutput {
     pub pixels: Pixels,
     /// Mean cut size of each rendered pixel, in the order of the pixels.
     pub cut_sizes: Vec<f32>,
+    /// Whether a cut of the pixel stopped at `max_cut` (lightcuts), in the order of the pixels.
+    pub at_max_cut: Vec<bool>,
     /// Work done.
     pub counters: Counters,
     /// Seconds spent rendering.
@@ -128,8 +130,8 @@ pub struct RenderOutput {
     pub threads: usize,
 }
 
-/// A pixel's radiance and its mean cut size.
-type PixelValue = ([f32; 3], f32);
+/// A pixel's radiance, its mean cut size and whether a cut of it stopped at `max_cut`.
+type PixelValue = ([f32; 3], f32, bool);
 
 /// Pixels a parallel task renders: a few rows of a small image, or part of a row.
 const CHUNK: usize = 256;
@@ -272,10 +274,12 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
     let mut counters = Counters::default();
     let mut values = Vec::with_capacity(pixels.len());
     let mut cut_sizes = Vec::with_capacity(pixels.len());
+    let mut at_max_cut = Vec::with_capacity(pixels.len());
     for (v, c) in chunks {
-        for (value, cut) in v {
+        for (value, cut, at_max) in v {
             values.push(value);
             cut_sizes.push(cut);
+            at_max_cut.push(at_max);
         }
         counters += c;
     }
@@ -304,6 +308,7 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
     Ok(RenderOutput {
         pixels: out,
         cut_sizes,
+        at_max_cut,
         counters,
         seconds,
         threads: pool.current_num_threads(),
@@ -322,7 +327,7 @@ fn pixel(
     y: u32,
     counters: &mut Counters,
 ) -> PixelValue {
-    let cut_nodes = counters.cut_nodes;
+    let (cut_nodes, at_max_cut) = (counters.cut_nodes, counters.at_max_cut);
     let film = prepared.scene.film;
     let spp = film.spp;
     let index = y as u64 * film.width as u64 + x as u64;
@@ -358,7 +363,11 @@ fn pixel(
         }
     }
     let cut = (counters.cut_nodes - cut_nodes) as f32 / spp as f32;
-    ((sum / spp as f32).to_array(), cut)
+    (
+        (sum / spp as f32).to_array(),
+        cut,
+        counters.at_max_cut > at_max_cut,
+    )
 }
 
 fn progress_bar(wanted: bool, total: usize) -> indicatif::ProgressBar {

@@ -120,7 +120,7 @@ pub struct Power<'a> {
 impl Integrator for Power<'_> {
     fn radiance(&self, sp: &ShadingPoint, key: SampleKey, counters: &mut Counters) -> Vec3 {
         let n = self.samples;
-        counters.record_cut(n as u64, n as u64);
+        counters.record_cut(n as u64, n as u64, false);
         let mut rng = Rng::new(
             self.seed,
             Stream::PowerSampling,

@@ -19,6 +19,9 @@ pub struct Counters {
     pub cut_nodes: u64,
     /// The largest cut.
     pub max_cut: u64,
+    /// Shading points whose cut stopped at the maximum cut size with a bound still over the
+    /// threshold.
+    pub at_max_cut: u64,
     /// Light-tree nodes whose bound and estimate were computed.
     pub nodes_visited: u64,
     /// Luminance of the reflected radiance of every shading point (emission excluded).
@@ -29,8 +32,9 @@ pub struct Counters {
 
 impl Counters {
     /// Counts one shading point's cut.
-    pub fn record_cut(&mut self, size: u64, visited: u64) {
+    pub fn record_cut(&mut self, size: u64, visited: u64, at_max_cut: bool) {
         self.cut_nodes += size;
+        self.at_max_cut += at_max_cut as u64;
         self.max_cut = self.max_cut.max(size);
         self.nodes_visited += visited;
     }
@@ -43,6 +47,7 @@ impl std::ops::AddAssign for Counters {
         self.shadow_rays += o.shadow_rays;
         self.cut_nodes += o.cut_nodes;
         self.max_cut = self.max_cut.max(o.max_cut);
+        self.at_max_cut += o.at_max_cut;
         self.nodes_visited += o.nodes_visited;
         self.reflected_luminance += o.reflected_luminance;
         self.clamped_luminance += o.clamped_luminance;
@@ -127,6 +132,9 @@ pub struct RenderStats {
     pub avg_cut_size: f64,
     /// The largest cut.
     pub max_cut_size: u64,
+    /// The share of shading points whose cut stopped at `max_cut` with a cluster's bound still
+    /// over the threshold (lightcuts; 0 for the other methods).
+    pub fraction_at_max_cut: f64,
     /// Light-tree nodes evaluated per eye ray (light-bvh: the nodes whose importance was
     /// computed).
     pub nodes_visited_per_eye_ray: f64,

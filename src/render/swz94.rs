@@ -218,7 +218,7 @@ impl Integrator for Swz94<'_> {
         let region = self.region(key);
         let n = self.samples;
         let size = region.important.len() as u64 + n as u64;
-        counters.record_cut(size, size);
+        counters.record_cut(size, size, false);
         let mut rng = Rng::new(
             self.seed,
             Stream::Unimportant,

@@ -125,7 +125,7 @@ thread_local! {
 impl Integrator for Ward91<'_> {
     fn radiance(&self, sp: &ShadingPoint, _key: SampleKey, counters: &mut Counters) -> Vec3 {
         let n = self.lights.len() as u64;
-        counters.record_cut(n, n);
+        counters.record_cut(n, n, false);
         SCRATCH.with_borrow_mut(|Scratch { candidates, terms }| {
             candidates.clear();
             terms.clear();

@@ -1,0 +1,296 @@
+//! The tree builder for every light count: parallel locally-ordered agglomerative clustering
+//! along a space-filling curve (Walter, Bala, Kulkarni and Pingali, "Fast agglomerative
+//! clustering for rendering", 2008, section 3: merging mutual nearest neighbours in any order
+//! gives the greedy clustering; Meister and Bittner, "Parallel locally-ordered clustering for
+//! bounding volume hierarchy construction", 2017: look for a cluster's nearest neighbour only
+//! among its `radius` predecessors and successors along a Morton curve).
+//!
+//! The clusters are kept in curve order. Each round, every cluster finds its nearest
+//! neighbour under the size metric of Walter et al. 2005, section 4.1, within the window, and
+//! every pair of mutual nearest neighbours merges into one cluster that takes the first one's
+//! place in the order. As clusters merge the window spans ever larger regions, so that what
+//! the curve put far apart still meets. The pair with the smallest (size, first position,
+//! second position) is always mutual, so each round merges at least once; in practice about a
+//! third of the clusters merge per round, and the work is about `radius` metric evaluations
+//! per cluster per round, O(n) per round, each round parallel over the clusters.
+//!
+//! The result is a pure function of the lights: every nearest neighbour is a function of the
+//! round's order, and merges are made in order position, whatever the number of threads.
+
+use rayon::prelude::*;
+
+use super::cluster::ClusterBounds;
+use crate::math::Aabb;
+
+/// Predecessors and successors along the curve among which a cluster looks for its nearest
+/// neighbour (docs/benchmarks.md, "Tree builders", measures 8 to 32).
+pub const RADIUS: usize = 16;
+
+/// The share of the curve's unit cube an axis component of the normal spans, against 1 for
+/// the positions: at 0 (positions only) grand-central's cut stops at `max_cut` at 48% of its
+/// shading points, at 0.25, 0.5 and 1 at 18 to 22%, and 0.5 gives the smallest average cuts
+/// on the room, the kitchen and grand-central (docs/benchmarks.md, "Tree builders").
+const NORMAL_WEIGHT: f32 = 0.5;
+
+/// The merges of locally-ordered clustering of `leaves` with search radius `radius` (at least
+/// 1): entry k makes cluster `leaves.len() + k` from the two clusters it names. `c2` is the
+/// squared scene diagonal of the size metric (0 to ignore cones).
+pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Vec<[u32; 2]> {
+    let n = leaves.len();
+    let mut merges = Vec::with_capacity(n.saturating_sub(1));
+    if n < 2 {
+        return merges;
+    }
+    let radius = radius.max(1);
+    let mut clusters: Vec<ClusterBounds> = Vec::with_capacity(2 * n - 1);
+    clusters.extend_from_slice(leaves);
+    let mut live = curve_order(leaves, c2);
+    // sizes[i * r + k - 1]: the metric of live[i] merged with live[i + k].
+    let mut sizes: Vec<f32> = Vec::new();
+    let mut nearest: Vec<u32> = Vec::new();
+    let mut next: Vec<u32> = Vec::with_capacity(n);
+    while live.len() > 1 {
+        let len = live.len();
+        let r = radius.min(len - 1);
+        sizes.clear();
+        sizes.resize(len * r, f32::INFINITY);
+        sizes
+            .par_chunks_mut(r)
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, row)| {
+                let a = &clusters[live[i] as usize];
+                for (k, size) in row.iter_mut().enumerate().take(len - 1 - i) {
+                    *size = a.union_size(&clusters[live[i + k + 1] as usize], c2);
+                }
+            });
+        // Each position's nearest neighbour: the smallest (size, lower position, higher
+        // position) among its window, so that the globally smallest pair is mutual.
+        (0..len as u32)
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|i| {
+                let i = i as usize;
+                let mut best = (f32::INFINITY, u32::MAX);
+                let mut consider = |size: f32, j: usize| {
+                    let key = (size, j as u32);
+                    if best.1 == u32::MAX
+                        || key.0.total_cmp(&best.0).then(key.1.cmp(&best.1)).is_lt()
+                    {
+                        best = key;
+                    }
+                };
+                for k in (1..=r.min(i)).rev() {
+                    consider(sizes[(i - k) * r + k - 1], i - k);
+                }
+                for k in 1..=r.min(len - 1 - i) {
+                    consider(sizes[i * r + k - 1], i + k);
+                }
+                best.1
+            })
+            .collect_into_vec(&mut nearest);
+        next.clear();
+        for i in 0..len {
+            let j = nearest[i] as usize;
+            if nearest[j] as usize != i {
+                next.push(live[i]);
+            } else if i < j {
+                let (a, b) = (live[i], live[j]);
+                let m = clusters.len() as u32;
+                clusters.push(clusters[a as usize].union(&clusters[b as usize]));
+                merges.push([a, b]);
+                next.push(m);
+            }
+        }
+        std::mem::swap(&mut live, &mut next);
+    }
+    merges
+}
+
+/// The leaves' indices along a Morton curve through their box centres, normalised to the
+/// lights' bounding box, and for oriented lights (c2 > 0) their cone axes as well (scaled by
+/// `NORMAL_WEIGHT`): a six-dimensional curve, so that lights facing apart start apart.
+fn curve_order(leaves: &[ClusterBounds], c2: f32) -> Vec<u32> {
+    let frame = leaves
+        .iter()
+        .fold(Aabb::EMPTY, |b, l| b.union(Aabb::point(l.bbox.centre())));
+    let scale = frame.extent().max_element();
+    let scale = if scale > 0.0 && scale.is_finite() {
+        1.0 / scale
+    } else {
+        0.0
+    };
+    let oriented = c2 > 0.0;
+    let mut keyed: Vec<(u64, u32)> = leaves
+        .par_iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let p = (l.bbox.centre() - frame.min) * scale;
+            let key = if oriented {
+                let d = (l.cone.axis + 1.0) * (0.5 * NORMAL_WEIGHT);
+                morton([p.x, p.y, p.z, d.x, d.y, d.z])
+            } else {
+                morton([p.x, p.y, p.z])
+            };
+            (key, i as u32)
+        })
+        .collect();
+    keyed.par_sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
+/// The Morton code of a point of the unit cube of D dimensions (D = 3 or 6): 63 / D bits per
+/// coordinate, interleaved, the first coordinate's bit highest.
+fn morton<const D: usize>(p: [f32; D]) -> u64 {
+    let bits = 63 / D as u32;
+    let cells = (1u64 << bits) as f32;
+    let q = p.map(|x| {
+        // NaN and out-of-range values clamp to the cube (a cast saturates and maps NaN to 0).
+        ((x * cells) as u64).min((1 << bits) - 1)
+    });
+    let mut code = 0u64;
+    for bit in (0..bits).rev() {
+        for &c in &q {
+            code = (code << 1) | ((c >> bit) & 1);
+        }
+    }
+    code
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Cone;
+    use glam::Vec3;
+
+    #[test]
+    fn morton_codes_interleave_the_coordinates() {
+        // x = 0b10, y = 0b01, z = 0 on a 4-cell axis (of 2^21): bits x1 y1 z1 x0 y0 z0 at the
+        // bottom of the code are 1 0 0 0 1 0.
+        let cell = 1.0 / (1u64 << 21) as f32;
+        let code = morton([2.5 * cell, 1.5 * cell, 0.5 * cell]);
+        assert_eq!(code, 0b100_010);
+        assert_eq!(morton([1.0f32; 3]), (1u64 << 63) - 1);
+        assert_eq!(morton([f32::NAN; 6]), 0);
+    }
+
+    /// Lights of random positions (a few coincident), normals (`oriented`) and intensities
+    /// over six orders of magnitude, from proptest's choices.
+    fn lights(raw: &[(f32, f32, f32, f32, f32, f32)], oriented: bool) -> Vec<ClusterBounds> {
+        raw.iter()
+            .enumerate()
+            .map(|(i, &(x, y, z, u, v, e))| {
+                let p = if i % 17 == 3 {
+                    Vec3::splat(5.0)
+                } else {
+                    Vec3::new(x, y, z)
+                };
+                let normal = if oriented {
+                    let (cos_t, phi) = (2.0 * u - 1.0, std::f32::consts::TAU * v);
+                    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+                    Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
+                } else {
+                    Vec3::Z
+                };
+                ClusterBounds::new(Aabb::point(p), Cone::of(normal), 10f32.powf(6.0 * e - 3.0))
+            })
+            .collect()
+    }
+
+    /// The clusters the merges make, leaves first.
+    fn clusters(leaves: &[ClusterBounds], merges: &[[u32; 2]]) -> Vec<ClusterBounds> {
+        let mut c = leaves.to_vec();
+        for &[a, b] in merges {
+            c.push(c[a as usize].union(&c[b as usize]));
+        }
+        c
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        #[test]
+        fn every_light_is_in_exactly_one_leaf_and_clusters_hold_their_children(
+            raw in proptest::collection::vec(
+                (0f32..100.0, 0f32..100.0, 0f32..100.0, 0f32..1.0, 0f32..1.0, 0f32..1.0),
+                1..600,
+            ),
+            oriented: bool,
+            radius in 1usize..24,
+        ) {
+            let leaves = lights(&raw, oriented);
+            let c2 = if oriented { 3e4 } else { 0.0 };
+            let n = leaves.len();
+            let merges = locally_ordered(&leaves, c2, radius);
+            // n - 1 merges, each of two clusters that already exist and were not merged
+            // before: a binary tree whose leaves are the lights, each once.
+            proptest::prop_assert_eq!(merges.len(), n - 1);
+            let mut used = vec![false; 2 * n - 1];
+            for (k, &[a, b]) in merges.iter().enumerate() {
+                for x in [a, b] {
+                    proptest::prop_assert!((x as usize) < n + k);
+                    proptest::prop_assert!(!used[x as usize], "cluster {} merged twice", x);
+                    used[x as usize] = true;
+                }
+            }
+            proptest::prop_assert_eq!(used.iter().filter(|&&u| !u).count(), 1);
+            let all = clusters(&leaves, &merges);
+            for (k, &[a, b]) in merges.iter().enumerate() {
+                let (p, ca, cb) = (&all[n + k], &all[a as usize], &all[b as usize]);
+                // Intensity the exact sum (f32 addition of the two children).
+                proptest::prop_assert_eq!(p.intensity, ca.intensity + cb.intensity);
+                for child in [ca, cb] {
+                    proptest::prop_assert!(p.bbox.union(child.bbox) == p.bbox);
+                    let theta = crate::math::angle_between(p.cone.axis, child.cone.axis);
+                    // A cone of half-angle pi holds every direction.
+                    proptest::prop_assert!(
+                        p.cone.half_angle >= std::f32::consts::PI
+                            || theta + child.cone.half_angle <= p.cone.half_angle + 1e-4,
+                        "cone {:?} does not hold {:?}", p.cone, child.cone
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn one_thread_and_two_give_the_same_merges() {
+        let mut rng = crate::sampling::Rng::new(9, crate::sampling::Stream::Camera, &[]);
+        let raw: Vec<_> = (0..20_000)
+            .map(|_| {
+                let mut f = || rng.next_f32();
+                (100.0 * f(), 100.0 * f(), 100.0 * f(), f(), f(), f())
+            })
+            .collect();
+        let leaves = lights(&raw, true);
+        let on = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| locally_ordered(&leaves, 3e4, RADIUS))
+        };
+        assert_eq!(on(1), on(2));
+    }
+
+    #[test]
+    fn two_groups_far_apart_meet_only_at_the_root() {
+        let leaves: Vec<ClusterBounds> = (0..64)
+            .map(|i| {
+                let x = if i % 2 == 0 { 0.0 } else { 1000.0 } + (i / 2) as f32 * 0.01;
+                ClusterBounds::new(Aabb::point(Vec3::new(x, 0.0, 0.0)), Cone::of(Vec3::Z), 1.0)
+            })
+            .collect();
+        let merges = locally_ordered(&leaves, 0.0, 4);
+        let mut clusters = leaves.clone();
+        for &[a, b] in &merges {
+            clusters.push(clusters[a as usize].union(&clusters[b as usize]));
+        }
+        let root = merges.len() + leaves.len() - 1;
+        let [a, b] = merges[merges.len() - 1];
+        for child in [a, b] {
+            let d = clusters[child as usize].bbox.diagonal_squared();
+            assert!(d < 1.0, "child of the root spans {d}");
+        }
+        assert_eq!(clusters.len() - 1, root);
+    }
+}
