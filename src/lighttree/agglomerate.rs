@@ -21,7 +21,7 @@ use std::collections::BinaryHeap;
 
 use rayon::prelude::*;
 
-use super::cluster::ClusterBounds;
+use super::cluster::{ClusterBounds, Clustering};
 use crate::math::{Aabb, Cone, angle_between};
 
 const DEAD: u32 = u32::MAX;
@@ -66,13 +66,13 @@ fn better(x: (f32, u32), best: (f32, u32)) -> bool {
 /// The merges of exact greedy agglomerative clustering of `leaves`: entry k makes cluster
 /// `leaves.len() + k` from the two clusters it names. `c2` is the squared scene diagonal of
 /// the size metric (0 to ignore cones). The oracle the fast builder is measured against.
-pub fn agglomerate(leaves: &[ClusterBounds], c2: f32) -> Vec<[u32; 2]> {
+pub fn agglomerate(leaves: &[ClusterBounds], c2: f32) -> Clustering {
     greedy(leaves, c2, Search::KdTree)
 }
 
 /// The same merges, each nearest neighbour found by scanning every cluster: quadratic, the
 /// reference that `agglomerate` is checked against.
-pub fn agglomerate_exhaustive(leaves: &[ClusterBounds], c2: f32) -> Vec<[u32; 2]> {
+pub fn agglomerate_exhaustive(leaves: &[ClusterBounds], c2: f32) -> Clustering {
     greedy(leaves, c2, Search::Exhaustive)
 }
 
@@ -84,14 +84,14 @@ enum Search {
     Exhaustive,
 }
 
-fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
+fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Clustering {
     let n = leaves.len();
     let mut merges = Vec::with_capacity(n.saturating_sub(1));
-    if n < 2 {
-        return merges;
-    }
-    let mut clusters: Vec<ClusterBounds> = Vec::with_capacity(2 * n - 1);
+    let mut clusters: Vec<ClusterBounds> = Vec::with_capacity((2 * n).saturating_sub(1));
     clusters.extend_from_slice(leaves);
+    if n < 2 {
+        return Clustering { merges, clusters };
+    }
     let mut alive = vec![true; n];
     alive.reserve(n - 1);
     let alive_ids: Vec<u32> = (0..n as u32).collect();
@@ -160,7 +160,7 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Vec<[u32; 2]> {
             heap.push(c);
         }
     }
-    merges
+    Clustering { merges, clusters }
 }
 
 /// A kd-tree node waiting in a best-first search, smallest bound first.
@@ -493,16 +493,20 @@ mod tests {
         ] {
             let leaves = random_lights(n, oriented, n as u64);
             let c2 = if oriented { 3.0 * 100.0 * 100.0 } else { 0.0 };
-            let exact = agglomerate(&leaves, c2);
+            let exact = agglomerate(&leaves, c2).merges;
             assert_eq!(exact.len(), n.saturating_sub(1));
-            assert_eq!(exact, agglomerate_exhaustive(&leaves, c2), "{n} lights");
+            assert_eq!(
+                exact,
+                agglomerate_exhaustive(&leaves, c2).merges,
+                "{n} lights"
+            );
         }
     }
 
     #[test]
     fn every_cluster_is_merged_exactly_once() {
         let n = 3000;
-        check_merges(n, &agglomerate(&random_lights(n, true, 7), 1e4));
+        check_merges(n, &agglomerate(&random_lights(n, true, 7), 1e4).merges);
     }
 
     fn check_merges(n: usize, merges: &[[u32; 2]]) {

@@ -19,12 +19,16 @@
 
 use rayon::prelude::*;
 
-use super::cluster::ClusterBounds;
+use super::cluster::{ClusterBounds, Clustering};
 use crate::math::Aabb;
 
 /// Predecessors and successors along the curve among which a cluster looks for its nearest
 /// neighbour (docs/benchmarks.md, "Tree builders", measures 8 to 32).
 pub const RADIUS: usize = 16;
+
+/// Positions per parallel task of a round: its pair metrics (BLOCK + RADIUS rows of RADIUS)
+/// fit in a core's L2 cache.
+const BLOCK: usize = 1024;
 
 /// The share of the curve's unit cube an axis component of the normal spans, against 1 for
 /// the positions: at 0 (positions only) grand-central's cut stops at `max_cut` at 48% of its
@@ -32,79 +36,103 @@ pub const RADIUS: usize = 16;
 /// on the room, the kitchen and grand-central (docs/benchmarks.md, "Tree builders").
 const NORMAL_WEIGHT: f32 = 0.5;
 
-/// The merges of locally-ordered clustering of `leaves` with search radius `radius` (at least
-/// 1): entry k makes cluster `leaves.len() + k` from the two clusters it names. `c2` is the
-/// squared scene diagonal of the size metric (0 to ignore cones).
-pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Vec<[u32; 2]> {
+/// Locally-ordered clustering of `leaves` with search radius `radius` (at least 1). `c2` is
+/// the squared scene diagonal of the size metric (0 to ignore cones).
+pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clustering {
     let n = leaves.len();
     let mut merges = Vec::with_capacity(n.saturating_sub(1));
+    let mut clusters: Vec<ClusterBounds> = Vec::with_capacity((2 * n).saturating_sub(1));
+    clusters.extend_from_slice(leaves);
     if n < 2 {
-        return merges;
+        return Clustering { merges, clusters };
     }
     let radius = radius.max(1);
-    let mut clusters: Vec<ClusterBounds> = Vec::with_capacity(2 * n - 1);
-    clusters.extend_from_slice(leaves);
+    // The live clusters' ids in curve order, and their bounds beside them, so that a window
+    // reads contiguous memory.
     let mut live = curve_order(leaves, c2);
-    // sizes[i * r + k - 1]: the metric of live[i] merged with live[i + k].
-    let mut sizes: Vec<f32> = Vec::new();
+    let mut bounds: Vec<ClusterBounds> = live.iter().map(|&i| leaves[i as usize]).collect();
     let mut nearest: Vec<u32> = Vec::new();
-    let mut next: Vec<u32> = Vec::with_capacity(n);
+    let (mut next, mut next_bounds) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    // A round's merges: the ids, the positions, and where the new cluster goes in `next`.
+    let (mut pairs, mut at, mut slots): (Vec<[u32; 2]>, Vec<[usize; 2]>, Vec<usize>) =
+        (Vec::new(), Vec::new(), Vec::new());
+    let mut merged: Vec<ClusterBounds> = Vec::new();
     while live.len() > 1 {
         let len = live.len();
         let r = radius.min(len - 1);
-        sizes.clear();
-        sizes.resize(len * r, f32::INFINITY);
-        sizes
-            .par_chunks_mut(r)
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(i, row)| {
-                let a = &clusters[live[i] as usize];
-                for (k, size) in row.iter_mut().enumerate().take(len - 1 - i) {
-                    *size = a.union_size(&clusters[live[i + k + 1] as usize], c2);
-                }
-            });
-        // Each position's nearest neighbour: the smallest (size, lower position, higher
-        // position) among its window, so that the globally smallest pair is mutual.
-        (0..len as u32)
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|i| {
-                let i = i as usize;
-                let mut best = (f32::INFINITY, u32::MAX);
-                let mut consider = |size: f32, j: usize| {
-                    let key = (size, j as u32);
-                    if best.1 == u32::MAX
-                        || key.0.total_cmp(&best.0).then(key.1.cmp(&best.1)).is_lt()
-                    {
-                        best = key;
+        nearest.clear();
+        nearest.resize(len, 0);
+        // Blocks of positions in parallel, each with the metric of its pairs in a buffer that
+        // stays in cache: sizes[(i - first) * r + k - 1] is live[i] merged with live[i + k],
+        // for the block's positions and the r before them (their pairs reach into the block).
+        nearest.par_chunks_mut(BLOCK).enumerate().for_each_init(
+            Vec::new,
+            |sizes: &mut Vec<f32>, (c, out)| {
+                let start = c * BLOCK;
+                let end = start + out.len();
+                let first = start.saturating_sub(r);
+                sizes.clear();
+                sizes.resize((end - first) * r, f32::INFINITY);
+                for (i, row) in (first..end).zip(sizes.chunks_exact_mut(r)) {
+                    let a = &bounds[i];
+                    for (size, b) in row.iter_mut().zip(&bounds[i + 1..len.min(i + 1 + r)]) {
+                        *size = a.union_size(b, c2);
                     }
-                };
-                for k in (1..=r.min(i)).rev() {
-                    consider(sizes[(i - k) * r + k - 1], i - k);
                 }
-                for k in 1..=r.min(len - 1 - i) {
-                    consider(sizes[i * r + k - 1], i + k);
+                // Each position's nearest neighbour: the smallest (size, lower position, higher
+                // position) among its window, so that the globally smallest pair is mutual.
+                // Candidates come in increasing position, so a strictly smaller size is needed
+                // to displace the best: ties keep the lower position.
+                for (i, best_j) in (start..end).zip(out.iter_mut()) {
+                    let mut best = (f32::INFINITY, u32::MAX);
+                    let mut consider = |size: f32, j: usize| {
+                        if best.1 == u32::MAX || size.total_cmp(&best.0).is_lt() {
+                            best = (size, j as u32);
+                        }
+                    };
+                    for k in (1..=r.min(i)).rev() {
+                        consider(sizes[(i - k - first) * r + k - 1], i - k);
+                    }
+                    for k in 1..=r.min(len - 1 - i) {
+                        consider(sizes[(i - first) * r + k - 1], i + k);
+                    }
+                    *best_j = best.1;
                 }
-                best.1
-            })
-            .collect_into_vec(&mut nearest);
+            },
+        );
+        // The round's merges in order position; their unions in parallel.
         next.clear();
+        next_bounds.clear();
+        pairs.clear();
+        at.clear();
+        slots.clear();
         for i in 0..len {
             let j = nearest[i] as usize;
             if nearest[j] as usize != i {
                 next.push(live[i]);
+                next_bounds.push(bounds[i]);
             } else if i < j {
-                let (a, b) = (live[i], live[j]);
-                let m = clusters.len() as u32;
-                clusters.push(clusters[a as usize].union(&clusters[b as usize]));
-                merges.push([a, b]);
-                next.push(m);
+                pairs.push([live[i], live[j]]);
+                at.push([i, j]);
+                slots.push(next.len());
+                next.push((clusters.len() + pairs.len() - 1) as u32);
+                // Replaced by the union below.
+                next_bounds.push(bounds[i]);
             }
         }
+        at.par_iter()
+            .with_min_len(1024)
+            .map(|&[i, j]| bounds[i].union(&bounds[j]))
+            .collect_into_vec(&mut merged);
+        for (&slot, m) in slots.iter().zip(&merged) {
+            next_bounds[slot] = *m;
+        }
+        clusters.extend_from_slice(&merged);
+        merges.extend_from_slice(&pairs);
         std::mem::swap(&mut live, &mut next);
+        std::mem::swap(&mut bounds, &mut next_bounds);
     }
-    merges
+    Clustering { merges, clusters }
 }
 
 /// The leaves' indices along a Morton curve through their box centres, normalised to the
@@ -220,7 +248,7 @@ mod tests {
             let leaves = lights(&raw, oriented);
             let c2 = if oriented { 3e4 } else { 0.0 };
             let n = leaves.len();
-            let merges = locally_ordered(&leaves, c2, radius);
+            let Clustering { merges, clusters: made } = locally_ordered(&leaves, c2, radius);
             // n - 1 merges, each of two clusters that already exist and were not merged
             // before: a binary tree whose leaves are the lights, each once.
             proptest::prop_assert_eq!(merges.len(), n - 1);
@@ -234,6 +262,7 @@ mod tests {
             }
             proptest::prop_assert_eq!(used.iter().filter(|&&u| !u).count(), 1);
             let all = clusters(&leaves, &merges);
+            proptest::prop_assert_eq!(&all, &made);
             for (k, &[a, b]) in merges.iter().enumerate() {
                 let (p, ca, cb) = (&all[n + k], &all[a as usize], &all[b as usize]);
                 // Intensity the exact sum (f32 addition of the two children).
@@ -267,7 +296,7 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| locally_ordered(&leaves, 3e4, RADIUS))
+                .install(|| locally_ordered(&leaves, 3e4, RADIUS).merges)
         };
         assert_eq!(on(1), on(2));
     }
@@ -280,11 +309,7 @@ mod tests {
                 ClusterBounds::new(Aabb::point(Vec3::new(x, 0.0, 0.0)), Cone::of(Vec3::Z), 1.0)
             })
             .collect();
-        let merges = locally_ordered(&leaves, 0.0, 4);
-        let mut clusters = leaves.clone();
-        for &[a, b] in &merges {
-            clusters.push(clusters[a as usize].union(&clusters[b as usize]));
-        }
+        let Clustering { merges, clusters } = locally_ordered(&leaves, 0.0, 4);
         let root = merges.len() + leaves.len() - 1;
         let [a, b] = merges[merges.len() - 1];
         for child in [a, b] {

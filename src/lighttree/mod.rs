@@ -8,7 +8,7 @@ mod locally_ordered;
 mod tree;
 
 pub use agglomerate::{agglomerate, agglomerate_exhaustive};
-pub use cluster::ClusterBounds;
+pub use cluster::{ClusterBounds, Clustering};
 pub use locally_ordered::{RADIUS, locally_ordered};
 pub use tree::{
     Builder, LightKind, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TreeSizes,

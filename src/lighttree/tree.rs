@@ -2,10 +2,11 @@
 //! the clusters in the order they were merged, the root last.
 
 use glam::Vec3;
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::agglomerate::agglomerate;
-use super::cluster::ClusterBounds;
+use super::cluster::{ClusterBounds, Clustering};
 use super::locally_ordered::{RADIUS, locally_ordered};
 use crate::color::luminance;
 use crate::lights::LightSet;
@@ -100,45 +101,60 @@ impl LightTree {
             .iter()
             .map(|l| ClusterBounds::new(l.bbox, l.cone, luminance(l.intensity).max(0.0)))
             .collect();
-        let merges = match builder {
+        let Clustering { merges, clusters } = match builder {
             Builder::LocallyOrdered => locally_ordered(&bounds, c2, RADIUS),
             Builder::LocallyOrderedRadius(r) => locally_ordered(&bounds, c2, r),
             Builder::Greedy => agglomerate(&bounds, c2),
         };
-        // Filled as the clusters are merged: a new cluster's representatives are looked up
-        // in its children, which are already in place.
-        let mut tree = LightTree {
-            kind,
-            lights: leaves.len(),
-            nodes: leaves,
-            sets,
-            representatives: Vec::with_capacity(merges.len() * sets),
-        };
-        tree.nodes.reserve(merges.len());
-        for [a, b] in merges {
-            let (na, nb) = (tree.nodes[a as usize], tree.nodes[b as usize]);
-            let (la, lb) = (
-                luminance(na.intensity).max(0.0),
-                luminance(nb.intensity).max(0.0),
-            );
-            let index = tree.nodes.len() as u64;
-            let mut rng = Rng::new(seed, Stream::LightTree, &[kind as u64, index]);
-            let p_a = if la + lb > 0.0 { la / (la + lb) } else { 0.5 };
-            // One independent draw per set, set 0 first. (Stratifying the draws across the sets
-            // by a shared shift was measured worse: neighbouring sets then agree below the
-            // first level.)
-            for s in 0..sets {
-                let child = if rng.next_f32() < p_a { a } else { b };
-                let r = tree.representative(child, s);
-                tree.representatives.push(r);
-            }
-            tree.nodes.push(Node {
+        let n = leaves.len();
+        let mut nodes = leaves;
+        nodes.reserve(merges.len());
+        for (&[a, b], c) in merges.iter().zip(&clusters[n..]) {
+            let (na, nb) = (nodes[a as usize], nodes[b as usize]);
+            // The builder's bounds are the children's unions already: the same bits as
+            // `na.bbox.union(nb.bbox)` and `na.cone.union(nb.cone)`.
+            nodes.push(Node {
                 intensity: na.intensity + nb.intensity,
-                bbox: na.bbox.union(nb.bbox),
-                cone: na.cone.union(nb.cone),
+                bbox: c.bbox,
+                cone: c.cone,
                 children: Some([a, b]),
                 clamp_distance_squared: na.clamp_distance_squared.min(nb.clamp_distance_squared),
             });
+        }
+        // Which child each set's representative comes from (bit s set: the first), drawn in
+        // parallel from the seed and the node's index; one independent draw per set, set 0
+        // first. (Stratifying the draws across the sets by a shared shift was measured worse:
+        // neighbouring sets then agree below the first level.)
+        let choices: Vec<u64> = merges
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .map(|(k, &[a, b])| {
+                let (la, lb) = (
+                    luminance(nodes[a as usize].intensity).max(0.0),
+                    luminance(nodes[b as usize].intensity).max(0.0),
+                );
+                let index = (n + k) as u64;
+                let mut rng = Rng::new(seed, Stream::LightTree, &[kind as u64, index]);
+                let p_a = if la + lb > 0.0 { la / (la + lb) } else { 0.5 };
+                (0..sets).fold(0u64, |bits, s| bits | ((rng.next_f32() < p_a) as u64) << s)
+            })
+            .collect();
+        // Filled in merge order: a cluster's representatives are looked up in its children,
+        // which are already in place.
+        let mut tree = LightTree {
+            kind,
+            lights: n,
+            nodes,
+            sets,
+            representatives: Vec::with_capacity(merges.len() * sets),
+        };
+        for (&[a, b], bits) in merges.iter().zip(choices) {
+            for s in 0..sets {
+                let child = if bits >> s & 1 == 1 { a } else { b };
+                let r = tree.representative(child, s);
+                tree.representatives.push(r);
+            }
         }
         Some(tree)
     }

@@ -1,8 +1,13 @@
 //! Cones of directions: an axis and a half-angle, bounding a set of unit vectors.
 
-use std::f32::consts::PI;
+use std::f32::consts::{FRAC_PI_2, PI};
 
 use glam::Vec3;
+
+/// Below this sine of the angle between two axes, the plane through them is lost in rounding
+/// (the direction between them carries a relative error of 1e-7 / sin theta) and `union`
+/// treats them as on one line.
+const NEAR_LINE: f32 = 1e-3;
 
 /// The unit vectors within `half_angle` radians of `axis`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,39 +37,6 @@ impl Cone {
     /// The smallest cone holding both (exact for two cones). Symmetric: the arguments are put
     /// in a canonical order first, so that merge(a, b) and merge(b, a) give the same bits.
     pub fn union(self, o: Cone) -> Cone {
-        match self.merge(o) {
-            Merge::Holds(a) => Cone {
-                axis: a.axis,
-                half_angle: pad(a.half_angle),
-            },
-            Merge::Sphere(a) => Cone {
-                axis: a.axis,
-                half_angle: PI,
-            },
-            Merge::Spans { a, ortho, half } => {
-                // Rotate a's axis toward b's by (half - a.half_angle), in their common plane.
-                let turn = half - a.half_angle;
-                let axis = (a.axis * turn.cos() + ortho * turn.sin()).normalize();
-                Cone {
-                    axis,
-                    half_angle: pad(half),
-                }
-            }
-        }
-    }
-
-    /// `self.union(o).half_angle`, without turning the axis: the tree builders' size metric
-    /// needs only the angle.
-    pub fn union_half_angle(self, o: Cone) -> f32 {
-        match self.merge(o) {
-            Merge::Holds(a) => pad(a.half_angle),
-            Merge::Sphere(_) => PI,
-            Merge::Spans { half, .. } => pad(half),
-        }
-    }
-
-    /// How two cones combine, the inputs in canonical order (the wider first).
-    fn merge(self, o: Cone) -> Merge {
         let key = |c: &Cone| (c.half_angle, c.axis.x, c.axis.y, c.axis.z);
         let (a, b) = if key(&self).partial_cmp(&key(&o)) == Some(std::cmp::Ordering::Less) {
             (o, self)
@@ -72,42 +44,68 @@ impl Cone {
             (self, o)
         };
         let theta = angle_between(a.axis, b.axis);
+        // Every result is padded a little: `theta` and the new axis carry float error, and a
+        // bound must hold the inputs' boundary directions, not just nearly.
+        let pad = |h: f32| (h * (1.0 + 1e-6) + 1e-6).min(PI);
         if theta + b.half_angle <= a.half_angle {
-            return Merge::Holds(a);
+            return Cone {
+                axis: a.axis,
+                half_angle: pad(a.half_angle),
+            };
         }
         if theta + a.half_angle <= b.half_angle {
-            return Merge::Holds(b);
+            return Cone {
+                axis: b.axis,
+                half_angle: pad(b.half_angle),
+            };
         }
         let half = 0.5 * (a.half_angle + theta + b.half_angle);
-        let ortho = (b.axis - a.axis * a.axis.dot(b.axis)).normalize_or_zero();
-        if half >= PI || ortho == Vec3::ZERO {
-            // Opposite axes (or wider than a sphere): everything.
-            return Merge::Sphere(a);
+        if half >= PI {
+            // Wider than a sphere: everything.
+            return Cone {
+                axis: a.axis,
+                half_angle: PI,
+            };
         }
-        Merge::Spans { a, ortho, half }
+        // The direction from a's axis toward b's in their plane; its length is sin theta, to
+        // rounding (about 1e-7 per component).
+        let along = b.axis - a.axis * a.axis.dot(b.axis);
+        let sin_theta = along.length();
+        let turn = half - a.half_angle;
+        if sin_theta < NEAR_LINE {
+            if theta < FRAC_PI_2 {
+                // Nearly the same axis, the plane between them lost in rounding: a's axis with
+                // theta + beta_b holds both (more than beta_a, or a would hold b), at most
+                // theta / 2 wider than the smallest cone.
+                return Cone {
+                    axis: a.axis,
+                    half_angle: pad(theta + b.half_angle),
+                };
+            }
+            // Nearly opposite axes: turn in any plane through a's axis. Against the plane
+            // through b's, the turned axis is at most 2 (pi - theta) further from b's axis
+            // (its angle to b's is at most pi - |turn - (pi - theta)| instead of
+            // theta - turn), so the cone widens by that.
+            let ortho = a.axis.any_orthonormal_vector();
+            let axis = (a.axis * turn.cos() + ortho * turn.sin()).normalize();
+            return Cone {
+                axis,
+                half_angle: pad(half + 2.0 * (PI - theta)),
+            };
+        }
+        // Rotate a's axis toward b's by (half - a.half_angle), in their common plane.
+        let ortho = along / sin_theta;
+        let axis = (a.axis * turn.cos() + ortho * turn.sin()).normalize();
+        Cone {
+            axis,
+            half_angle: pad(half),
+        }
     }
 
     /// Whether unit vector `v` is in the cone.
     pub fn contains(self, v: Vec3) -> bool {
         angle_between(self.axis, v) <= self.half_angle
     }
-}
-
-/// The three ways two cones combine.
-enum Merge {
-    /// One cone holds the other.
-    Holds(Cone),
-    /// The union is every direction; the first cone's axis is kept.
-    Sphere(Cone),
-    /// The union spans both: `half` its half-angle, `ortho` the unit direction from `a`'s
-    /// axis toward the other's, in their plane.
-    Spans { a: Cone, ortho: Vec3, half: f32 },
-}
-
-/// Every union is padded a little: `theta` and the new axis carry float error, and a bound must
-/// hold the inputs' boundary directions, not just nearly.
-fn pad(h: f32) -> f32 {
-    (h * (1.0 + 1e-6) + 1e-6).min(PI)
 }
 
 #[cfg(test)]
@@ -120,6 +118,60 @@ mod tests {
         let phi = 2.0 * PI * rng.next_f32();
         let r = (1.0 - z * z).max(0.0).sqrt();
         Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    }
+
+    /// Directions on the boundary of `c` (and its axis).
+    fn boundary(c: Cone) -> Vec<Vec3> {
+        let t = c.axis.any_orthonormal_vector();
+        let mut v = vec![c.axis];
+        for k in 0..8 {
+            let phi = k as f32 * PI / 4.0;
+            let side = t * phi.cos() + c.axis.cross(t) * phi.sin();
+            v.push((c.axis * c.half_angle.cos() + side * c.half_angle.sin()).normalize());
+        }
+        v
+    }
+
+    #[test]
+    fn union_of_axes_on_one_line_holds_both() {
+        // Normals one ulp from unit length and exactly opposite (two walls facing), or parallel
+        // but for rounding: the plane between them is lost, and the union must still hold both
+        // (it once turned toward one axis by pi / 2, leaving the other out), without taking
+        // every direction where a half-space will do.
+        let mut rng = Rng::new(2, Stream::Camera, &[98]);
+        let shrink = 0.99999994f32;
+        for _ in 0..10_000 {
+            let n = random_unit(&mut rng);
+            let cases = [
+                (n * shrink, -n),
+                (n, -n * shrink),
+                (n, n * shrink),
+                (n * shrink, n),
+                (n, -(n + Vec3::splat(1e-5)).normalize()),
+                (n, (n + Vec3::splat(1e-5)).normalize()),
+            ];
+            for (p, q) in cases {
+                for (hp, hq) in [(0.0, 0.0), (0.3 * rng.next_f32(), 0.0), (0.2, 0.5)] {
+                    let (a, b) = (
+                        Cone {
+                            axis: p,
+                            half_angle: hp,
+                        },
+                        Cone {
+                            axis: q,
+                            half_angle: hq,
+                        },
+                    );
+                    let u = a.union(b);
+                    for v in boundary(a).into_iter().chain(boundary(b)) {
+                        assert!(u.contains(v), "{a:?} {b:?} -> {u:?} misses {v:?}");
+                    }
+                    // Opposite axes need a half-space plus the cones' angles, not a sphere.
+                    let tight = (0.5 * (hp + angle_between(p, q) + hq)).max(hp).max(hq);
+                    assert!(u.half_angle <= tight + 5e-3, "{a:?} {b:?} -> {u:?}");
+                }
+            }
+        }
     }
 
     #[test]
@@ -136,7 +188,6 @@ mod tests {
             };
             let u = a.union(b);
             assert_eq!(u, b.union(a));
-            assert_eq!(u.half_angle, a.union_half_angle(b));
             // The cone's boundary directions of both inputs lie inside the union.
             for c in [a, b] {
                 let t = c.axis.any_orthonormal_vector();
