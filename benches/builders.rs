@@ -5,6 +5,7 @@
 //! the same pixels.
 //!
 //!     cargo bench --bench builders -- [SCENE...] [--pixels N] [--greedy] [--radius R,R,...]
+//!         [--composition]
 //!
 //! Scenes: `room` (the 20,000-light room of tests/common), `kitchen` and `grand-central`
 //! (`lightcuts generate`, written to a temporary folder), `cornell-1m` (the Cornell box with
@@ -12,7 +13,9 @@
 //! through the room); all five by default. `--pixels` (default 1,000; a quarter of it for the
 //! 1M-light scenes, whose brute force costs a million shadow rays per pixel). The locally-ordered
 //! builder runs at each radius (default 8,16,32); `--greedy` adds exact greedy clustering
-//! (superlinear: minutes on the kitchen).
+//! (superlinear: minutes on the kitchen). `--composition` prints, for the default builder, what
+//! the cuts of the shading points that stop at `max_cut` spend their shadow rays on, by light
+//! source, against the other shading points, and how many of those rays are blocked.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -20,11 +23,13 @@ mod common;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
+use lightcuts::color::luminance;
+use lightcuts::cuts::{CutSettings, select_cut};
 use lightcuts::image::{PixelSamples, compare};
-use lightcuts::lights::{LightSet, OrientedLight};
+use lightcuts::lights::{LightKind, LightSet, OrientedLight, Source};
 use lightcuts::lighttree::{Builder, LightTrees, RADIUS};
-use lightcuts::render::{Prepared, RenderOptions, Selection, render};
+use lightcuts::render::{Prepared, RenderOptions, Selection, ShadingPoint, render};
 use lightcuts::sampling::{Rng, Stream};
 use lightcuts::scene::{Method, Scene};
 
@@ -41,6 +46,7 @@ struct Args {
     pixels: usize,
     greedy: bool,
     radii: Vec<usize>,
+    composition: bool,
 }
 
 fn args() -> Args {
@@ -49,6 +55,7 @@ fn args() -> Args {
         pixels: 1000,
         greedy: false,
         radii: vec![8, RADIUS, 32],
+        composition: false,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -56,6 +63,7 @@ fn args() -> Args {
             "--bench" => {}
             "--pixels" => args.pixels = it.next().and_then(|v| v.parse().ok()).expect("--pixels N"),
             "--greedy" => args.greedy = true,
+            "--composition" => args.composition = true,
             "--radius" => {
                 args.radii = it
                     .next()
@@ -155,6 +163,80 @@ fn samples(prepared: &Prepared, method: Method, pixels: usize) -> (PixelSamples,
     )
 }
 
+/// The sources a shadow ray's light can come from, in report order.
+const SOURCES: [&str; 6] = ["area", "sun", "sky", "environment", "scene light", "VPL"];
+
+fn source_index(prepared: &Prepared, kind: LightKind, light: u32) -> usize {
+    match prepared.origins.source(kind, light as usize) {
+        Some(Source::Area) => 0,
+        Some(Source::Sun) => 1,
+        Some(Source::Sky) => 2,
+        Some(Source::Environment) => 3,
+        Some(Source::Light) => 4,
+        None => 5,
+    }
+}
+
+/// Shadow rays per shading point by source, and the share of them blocked, for the cuts that
+/// stop at `max_cut` and for the others, at the pixels' centres.
+fn composition(name: &str, prepared: &Prepared, pixels: usize) {
+    let film = prepared.scene.film;
+    let camera = prepared.scene.camera();
+    let trees = prepared.trees();
+    let settings = CutSettings::default();
+    // [at max_cut?][source] = (rays, blocked); and shading points per class.
+    let mut rays = [[(0u64, 0u64); 6]; 2];
+    let mut points = [0u64; 2];
+    let chosen = Selection::Subset(pixels)
+        .pixels(film.width, film.height, 1)
+        .expect("pixels fit");
+    for (x, y) in chosen {
+        let ray = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+        let Some(hit) = prepared.rays.intersect(&ray) else {
+            continue;
+        };
+        let sp = ShadingPoint::new(&prepared.scene, &ray, &hit);
+        let mut traced = Vec::new();
+        let (_, cut) = select_cut(trees, &sp.receiver(), settings, 0, |kind, light| {
+            match sp.term(&prepared.lights, kind, light) {
+                Some(t) => {
+                    let blocked = prepared.rays.occluded(&t.ray);
+                    traced.push((source_index(prepared, kind, light), blocked));
+                    if blocked {
+                        (Vec3::ZERO, 0.0)
+                    } else {
+                        (t.mg, luminance(t.clamped))
+                    }
+                }
+                None => (Vec3::ZERO, 0.0),
+            }
+        });
+        let class = cut.at_max_cut as usize;
+        points[class] += 1;
+        for (source, blocked) in traced {
+            rays[class][source].0 += 1;
+            rays[class][source].1 += blocked as u64;
+        }
+    }
+    println!("\n{name}: shadow rays per shading point by source (share blocked)\n");
+    println!("| shading points | count | {} |", SOURCES.join(" | "));
+    println!("|---|---|{}", "---|".repeat(SOURCES.len()));
+    for (class, label) in [(1, "at max_cut"), (0, "below max_cut")] {
+        let n = points[class].max(1) as f64;
+        let cells: Vec<String> = rays[class]
+            .iter()
+            .map(|&(r, b)| {
+                format!(
+                    "{:.1} ({:.0}%)",
+                    r as f64 / n,
+                    100.0 * b as f64 / r.max(1) as f64
+                )
+            })
+            .collect();
+        println!("| {label} | {} | {} |", points[class], cells.join(" | "));
+    }
+}
+
 fn main() {
     let args = args();
     let dir = common::Dir::new();
@@ -164,6 +246,10 @@ fn main() {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for name in &args.scenes {
         let (prepared, pixels) = prepare(name, &dir, args.pixels);
+        if args.composition {
+            composition(name, &prepared, pixels);
+            continue;
+        }
         let bvh = prepared.bvh_seconds;
         let start = Instant::now();
         let (reference, _, _) = samples(&prepared, Method::Brute, pixels);

@@ -17,7 +17,7 @@ use std::f32::consts::PI;
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
-use super::point::{LightCounts, LightSet, OrientedLight};
+use super::point::{LightCounts, LightKind, LightSet, OrientedLight};
 use crate::color::luminance;
 use crate::embree::{self, Ray, offset_scale};
 use crate::sampling::{
@@ -123,6 +123,17 @@ impl Origins {
             }
         }
         counts
+    }
+
+    /// Where light `index` of type `kind` came from; `None` for a VPL (instant radiosity
+    /// appends them after every marked run).
+    pub fn source(&self, kind: LightKind, index: usize) -> Option<Source> {
+        let runs = match kind {
+            LightKind::Omni => &self.omni,
+            LightKind::Oriented => &self.oriented,
+            LightKind::Directional => &self.directional,
+        };
+        (index < runs.last().map_or(0, |r| r.0)).then(|| Self::of(runs, index))
     }
 
     fn of(runs: &[(usize, Source)], i: usize) -> Source {

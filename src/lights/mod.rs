@@ -12,5 +12,5 @@ pub use environment::{Environment, LatLong, Partition};
 pub use indirect::{
     IndirectSettings, IndirectStats, Origins, Source, SourceCounts, instant_radiosity,
 };
-pub use point::{DirectionalLight, LightCounts, LightSet, OmniLight, OrientedLight};
+pub use point::{DirectionalLight, LightCounts, LightKind, LightSet, OmniLight, OrientedLight};
 pub use sky::{Sky, TURBIDITY_RANGE};

@@ -104,3 +104,14 @@ impl LightSet {
         self.len() == 0
     }
 }
+
+/// The three light types, as the trees and the bounds tell them apart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    /// G = 1 / d^2.
+    Omni,
+    /// G = cos / d^2.
+    Oriented,
+    /// G = 1; boxes bound travel directions.
+    Directional,
+}

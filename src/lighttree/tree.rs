@@ -9,20 +9,9 @@ use super::agglomerate::agglomerate;
 use super::cluster::{ClusterBounds, Clustering};
 use super::locally_ordered::{RADIUS, locally_ordered};
 use crate::color::luminance;
-use crate::lights::LightSet;
+use crate::lights::{LightKind, LightSet};
 use crate::math::{Aabb, Cone};
 use crate::sampling::{Rng, Stream};
-
-/// The three light types, as the trees and the bounds tell them apart.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LightKind {
-    /// G = 1 / d^2.
-    Omni,
-    /// G = cos / d^2.
-    Oriented,
-    /// G = 1; boxes bound travel directions.
-    Directional,
-}
 
 /// A node of a light tree: a light (leaf) or a cluster of lights.
 #[derive(Clone, Copy, Debug, PartialEq)]
