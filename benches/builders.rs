@@ -5,7 +5,7 @@
 //! the same pixels.
 //!
 //!     cargo bench --bench builders -- [SCENE...] [--pixels N] [--greedy] [--radius R,R,...]
-//!         [--composition]
+//!         [--composition] [--cache DIR] [--seeds K]
 //!
 //! Scenes: `room` (the 20,000-light room of tests/common), `kitchen` and `grand-central`
 //! (`lightcuts generate`, written to a temporary folder), `cornell-1m` (the Cornell box with
@@ -16,6 +16,11 @@
 //! (superlinear: minutes on the kitchen). `--composition` prints, for the default builder, what
 //! the cuts of the shading points that stop at `max_cut` spend their shadow rays on, by light
 //! source, against the other shading points, and how many of those rays are blocked.
+//! `--cache DIR` keeps brute force's pixels there (`SCENE-PIXELS.sparse`) and reads them back
+//! on later runs: the reference does not depend on the builder. `--seeds K` (default 1)
+//! renders with K independent sets of representatives (tree seeds 1 to K; the clustering does
+//! not depend on the seed) and gives the RMSE's mean and range: one set's RMSE varies by tens
+//! of percent from seed to seed where a few pixels dominate it.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -26,7 +31,7 @@ use std::time::Instant;
 use glam::{Vec2, Vec3};
 use lightcuts::color::luminance;
 use lightcuts::cuts::{CutSettings, select_cut};
-use lightcuts::image::{PixelSamples, compare};
+use lightcuts::image::{PixelSamples, compare, read_sparse, write_sparse};
 use lightcuts::lights::{LightKind, LightSet, OrientedLight, Source};
 use lightcuts::lighttree::{Builder, LightTrees, RADIUS};
 use lightcuts::render::{Prepared, RenderOptions, Selection, ShadingPoint, render};
@@ -47,6 +52,8 @@ struct Args {
     greedy: bool,
     radii: Vec<usize>,
     composition: bool,
+    cache: Option<PathBuf>,
+    seeds: u64,
 }
 
 fn args() -> Args {
@@ -56,6 +63,8 @@ fn args() -> Args {
         greedy: false,
         radii: vec![8, RADIUS, 32],
         composition: false,
+        cache: None,
+        seeds: 1,
     };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -64,6 +73,8 @@ fn args() -> Args {
             "--pixels" => args.pixels = it.next().and_then(|v| v.parse().ok()).expect("--pixels N"),
             "--greedy" => args.greedy = true,
             "--composition" => args.composition = true,
+            "--seeds" => args.seeds = it.next().and_then(|v| v.parse().ok()).expect("--seeds K"),
+            "--cache" => args.cache = Some(it.next().expect("--cache DIR").into()),
             "--radius" => {
                 args.radii = it
                     .next()
@@ -251,12 +262,25 @@ fn main() {
             continue;
         }
         let bvh = prepared.bvh_seconds;
-        let start = Instant::now();
-        let (reference, _, _) = samples(&prepared, Method::Brute, pixels);
-        eprintln!(
-            "{name}: brute force on {pixels} pixels in {:.1} s",
-            start.elapsed().as_secs_f64()
-        );
+        let cached = args
+            .cache
+            .as_ref()
+            .map(|dir| dir.join(format!("{name}-{pixels}.sparse")));
+        let reference = match cached.as_deref().map(read_sparse) {
+            Some(Ok(reference)) => reference,
+            _ => {
+                let start = Instant::now();
+                let (reference, _, _) = samples(&prepared, Method::Brute, pixels);
+                eprintln!(
+                    "{name}: brute force on {pixels} pixels in {:.1} s",
+                    start.elapsed().as_secs_f64()
+                );
+                if let Some(path) = &cached {
+                    write_sparse(path, &reference).expect("write the cached reference");
+                }
+                reference
+            }
+        };
         let mut builders: Vec<Builder> = args
             .radii
             .iter()
@@ -266,26 +290,41 @@ fn main() {
             builders.push(Builder::Greedy);
         }
         for builder in builders {
-            let start = Instant::now();
-            let trees = LightTrees::build_with(&prepared.lights, prepared.scene.seed, 1, builder);
-            let seconds = start.elapsed().as_secs_f64();
-            // A fresh copy of the prepared scene per builder: its trees are set once.
-            let (run, _) = prepare(name, &dir, args.pixels);
-            run.set_trees(trees);
-            let (test, _, [cut, at_max, rays]) = samples(&run, Method::Lightcuts, pixels);
-            let error = compare(&reference, &test, 0.02)
-                .expect("same frame")
-                .relative_rmse;
+            let mut errors = Vec::new();
+            let mut first = None;
+            for seed in 1..=args.seeds.max(1) {
+                let start = Instant::now();
+                let trees = LightTrees::build_with(&prepared.lights, seed, 1, builder);
+                let seconds = start.elapsed().as_secs_f64();
+                // A fresh copy of the prepared scene per tree: its trees are set once.
+                let (run, _) = prepare(name, &dir, args.pixels);
+                run.set_trees(trees);
+                let (test, _, figures) = samples(&run, Method::Lightcuts, pixels);
+                let error = compare(&reference, &test, 0.02)
+                    .expect("same frame")
+                    .relative_rmse;
+                errors.push(100.0 * error);
+                first.get_or_insert((seconds, figures));
+            }
+            let (seconds, [cut, at_max, rays]) = first.expect("at least one seed");
             let label = match builder {
                 Builder::LocallyOrderedRadius(r) => format!("locally ordered, radius {r}"),
                 b => format!("{b:?}"),
             };
+            let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+            let error = if errors.len() > 1 {
+                let (lo, hi) = errors
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(l, h), &e| (l.min(e), h.max(e)));
+                format!("{mean:.2}% ({lo:.2} to {hi:.2}, {} seeds)", errors.len())
+            } else {
+                format!("{mean:.2}%")
+            };
             println!(
-                "| {name} | {} | {label} | {bvh:.3} | {seconds:.3} | {:.2} | {cut:.1} | {:.1}% | {rays:.1} | {:.2}% |",
+                "| {name} | {} | {label} | {bvh:.3} | {seconds:.3} | {:.2} | {cut:.1} | {:.1}% | {rays:.1} | {error} |",
                 prepared.lights.len(),
                 seconds / bvh,
                 100.0 * at_max,
-                100.0 * error
             );
         }
     }

@@ -63,14 +63,13 @@ fn better(x: (f32, u32), best: (f32, u32)) -> bool {
     x.0 < best.0 || (x.0 == best.0 && x.1 < best.1)
 }
 
-/// The merges of exact greedy agglomerative clustering of `leaves`: entry k makes cluster
-/// `leaves.len() + k` from the two clusters it names. `c2` is the squared scene diagonal of
-/// the size metric (0 to ignore cones). The oracle the fast builder is measured against.
+/// Exact greedy agglomerative clustering of `leaves`; `c2` is the c^2 of the size metric (0 to
+/// ignore cones). The oracle the fast builder is measured against.
 pub fn agglomerate(leaves: &[ClusterBounds], c2: f32) -> Clustering {
     greedy(leaves, c2, Search::KdTree)
 }
 
-/// The same merges, each nearest neighbour found by scanning every cluster: quadratic, the
+/// The same clustering, each nearest neighbour found by scanning every cluster: quadratic, the
 /// reference that `agglomerate` is checked against.
 pub fn agglomerate_exhaustive(leaves: &[ClusterBounds], c2: f32) -> Clustering {
     greedy(leaves, c2, Search::Exhaustive)
@@ -142,7 +141,7 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Clustering {
         if live == 1 {
             break;
         }
-        if search != Search::Exhaustive {
+        if search == Search::KdTree {
             if 2 * live < live_at_build && live > LEAF_SIZE {
                 // Merged boxes have grown the kd-tree's bounds and left dead slots: rebuild it
                 // over the live clusters (amortised O(n log n) over the whole build).

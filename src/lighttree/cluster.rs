@@ -54,7 +54,8 @@ impl ClusterBounds {
 
     /// The size metric of Walter et al. 2005, section 4.1:
     /// I * (alpha^2 + c^2 (1 - cos beta)^2), alpha the box diagonal, beta the cone half-angle,
-    /// `c2` = c^2 (the squared scene diagonal for oriented lights, 0 otherwise).
+    /// `c2` = c^2 ([`ANGULAR_WEIGHT`](super::ANGULAR_WEIGHT) times the squared scene diagonal
+    /// for oriented lights, 0 otherwise).
     pub fn size(&self, c2: f32) -> f32 {
         self.intensity * (self.bbox.diagonal_squared() + c2 * self.angular)
     }

@@ -31,13 +31,14 @@ pub const RADIUS: usize = 16;
 const BLOCK: usize = 1024;
 
 /// The share of the curve's unit cube an axis component of the normal spans, against 1 for
-/// the positions: at 0 (positions only) grand-central's cut stops at `max_cut` at 48% of its
-/// shading points, at 0.25, 0.5 and 1 at 18 to 22%, and 0.5 gives the smallest average cuts
-/// on the room, the kitchen and grand-central (docs/benchmarks.md, "Tree builders").
+/// the positions. Measured with c^2 the whole squared scene diagonal: at 0 (positions only)
+/// grand-central's cut stops at `max_cut` at 48% of its shading points, at 0.25, 0.5 and 1 at
+/// 17 to 23%, and 0.5 gives the smallest average cuts on the room, the kitchen and
+/// grand-central (docs/benchmarks.md, "Tree builders").
 const NORMAL_WEIGHT: f32 = 0.5;
 
 /// Locally-ordered clustering of `leaves` with search radius `radius` (at least 1). `c2` is
-/// the squared scene diagonal of the size metric (0 to ignore cones).
+/// the c^2 of the size metric (0 to ignore cones).
 pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clustering {
     let n = leaves.len();
     let mut merges = Vec::with_capacity(n.saturating_sub(1));

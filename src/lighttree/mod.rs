@@ -11,4 +11,6 @@ pub use crate::lights::LightKind;
 pub use agglomerate::{agglomerate, agglomerate_exhaustive};
 pub use cluster::{ClusterBounds, Clustering};
 pub use locally_ordered::{RADIUS, locally_ordered};
-pub use tree::{Builder, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TreeSizes};
+pub use tree::{
+    ANGULAR_WEIGHT, Builder, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TreeSizes,
+};

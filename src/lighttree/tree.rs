@@ -34,6 +34,14 @@ pub struct Node {
 /// as 1 / sqrt(sets); at 64 sets it is an eighth of one set's.
 pub const MAX_REPRESENTATIVE_SETS: usize = 64;
 
+/// c^2 of the size metric as a share of the oriented lights' squared box diagonal. Walter et al.
+/// 2005 (section 4.1) set c to the scene diagonal; with the locally-ordered builder, c^2 at an
+/// eighth of that gives the kitchen 1.8% of shading points at `max_cut` instead of 2.5% and
+/// grand-central 10.8% instead of 17.2%, with 1.4% and 6.4% fewer shadow rays, at errors the
+/// same within their spread over representative seeds (the room: 10% fewer shadow rays, 10%
+/// more error; docs/benchmarks.md, "Tree builders").
+pub const ANGULAR_WEIGHT: f32 = 0.125;
+
 /// The binary tree of one light type.
 #[derive(Clone, Debug)]
 pub struct LightTree {
@@ -69,7 +77,7 @@ pub enum Builder {
 
 impl LightTree {
     /// Builds the tree over lights described by their leaf nodes (leaf i being light i). `c2`
-    /// is the size metric's squared scene diagonal (0 for omni and directional lights).
+    /// is the size metric's c^2 (0 for omni and directional lights).
     /// Representatives: in each of `sets` independent sets (1 to [`MAX_REPRESENTATIVE_SETS`]),
     /// a cluster takes the representative of one child with probability proportional to that
     /// child's luminous intensity, drawn from `seed` and the node's index. Set 0 draws first,
@@ -224,7 +232,8 @@ impl LightTrees {
         let c2 = oriented
             .iter()
             .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
-            .diagonal_squared();
+            .diagonal_squared()
+            * ANGULAR_WEIGHT;
         let (omni, (oriented, directional)) = rayon::join(
             || LightTree::build(LightKind::Omni, omni, 0.0, seed, sets, builder),
             || {
