@@ -113,8 +113,11 @@ fn prepare(name: &str, dir: &common::Dir, pixels: usize) -> (Prepared, usize) {
             }
         }
         "kitchen" | "grand-central" => {
+            // Written once: every builder and seed prepares its own copy from the same files.
             let sub = dir.path(name);
-            lightcuts::generate::generate(name, &sub, 1.0).expect("scene generates");
+            if !sub.join("scene.toml").exists() {
+                lightcuts::generate::generate(name, &sub, 1.0).expect("scene generates");
+            }
             (load(sub.join("scene.toml")), pixels)
         }
         "cornell-1m" => {
@@ -284,7 +287,7 @@ fn main() {
         let mut builders: Vec<Builder> = args
             .radii
             .iter()
-            .map(|&r| Builder::LocallyOrderedRadius(r))
+            .map(|&r| Builder::LocallyOrdered(r))
             .collect();
         if args.greedy {
             builders.push(Builder::Greedy);
@@ -308,7 +311,7 @@ fn main() {
             }
             let (seconds, [cut, at_max, rays]) = first.expect("at least one seed");
             let label = match builder {
-                Builder::LocallyOrderedRadius(r) => format!("locally ordered, radius {r}"),
+                Builder::LocallyOrdered(r) => format!("locally ordered, radius {r}"),
                 b => format!("{b:?}"),
             };
             let mean = errors.iter().sum::<f64>() / errors.len() as f64;

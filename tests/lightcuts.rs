@@ -217,7 +217,7 @@ fn the_fast_tree_builder_cuts_as_small_as_exact_greedy_clustering() {
             .counters;
             c.cut_nodes as f64 / c.shading_points as f64
         };
-        let (fast, greedy) = (cut(Builder::LocallyOrdered), cut(Builder::Greedy));
+        let (fast, greedy) = (cut(Builder::default()), cut(Builder::Greedy));
         eprintln!("{name}: average cut {fast:.1} (locally ordered) against {greedy:.1} (greedy)");
         assert!(
             fast <= 1.1 * greedy,

@@ -10,7 +10,7 @@
 //! by cluster index. `agglomerate_exhaustive` finds each nearest neighbour by scanning every
 //! cluster; the tests check that the unbounded kd-tree search gives the same merges.
 //!
-//! This is the oracle: `LocallyOrdered` (locally_ordered.rs) is the builder renderings use,
+//! This is the oracle: `Builder::LocallyOrdered` (locally_ordered.rs) is the builder renderings use,
 //! and the builders benchmark and tests hold its cuts against this one's. Once oriented
 //! clusters have wide cones, the angular term of the metric is about the same for every
 //! candidate and the search bound prunes little, so the exact search grows faster than
@@ -85,9 +85,10 @@ enum Search {
 
 fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Clustering {
     let n = leaves.len();
-    let mut merges = Vec::with_capacity(n.saturating_sub(1));
-    let mut clusters: Vec<ClusterBounds> = Vec::with_capacity((2 * n).saturating_sub(1));
-    clusters.extend_from_slice(leaves);
+    let Clustering {
+        mut merges,
+        mut clusters,
+    } = Clustering::of_leaves(leaves);
     if n < 2 {
         return Clustering { merges, clusters };
     }

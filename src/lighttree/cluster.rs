@@ -13,6 +13,19 @@ pub struct Clustering {
     pub clusters: Vec<ClusterBounds>,
 }
 
+impl Clustering {
+    /// No merges yet: the leaves alone, with room for every merge of a binary tree over them.
+    pub fn of_leaves(leaves: &[ClusterBounds]) -> Clustering {
+        let n = leaves.len();
+        let mut clusters = Vec::with_capacity((2 * n).saturating_sub(1));
+        clusters.extend_from_slice(leaves);
+        Clustering {
+            merges: Vec::with_capacity(n.saturating_sub(1)),
+            clusters,
+        }
+    }
+}
+
 /// The bounds of a cluster.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClusterBounds {
@@ -60,9 +73,11 @@ impl ClusterBounds {
         self.intensity * (self.bbox.diagonal_squared() + c2 * self.angular)
     }
 
-    /// `self.union(o).size(c2)` to float rounding (the union's padding aside), without building
-    /// the union's cone and without trigonometric functions: the locally-ordered builder
-    /// evaluates it about `RADIUS` times per cluster per round.
+    /// `self.union(o).size(c2)` to float rounding, without building the union's cone and
+    /// without trigonometric functions: the locally-ordered builder evaluates it about
+    /// `RADIUS` times per cluster per round. It leaves out what the union adds for safety: the
+    /// 1e-6 padding, and for axes within 1e-3 rad of one line the widening of at most 2e-3 rad
+    /// that stands in for their lost plane; a search heuristic needs neither.
     #[inline]
     pub fn union_size(&self, o: &ClusterBounds, c2: f32) -> f32 {
         let angular = if c2 > 0.0 {

@@ -41,9 +41,10 @@ const NORMAL_WEIGHT: f32 = 0.5;
 /// the c^2 of the size metric (0 to ignore cones).
 pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clustering {
     let n = leaves.len();
-    let mut merges = Vec::with_capacity(n.saturating_sub(1));
-    let mut clusters: Vec<ClusterBounds> = Vec::with_capacity((2 * n).saturating_sub(1));
-    clusters.extend_from_slice(leaves);
+    let Clustering {
+        mut merges,
+        mut clusters,
+    } = Clustering::of_leaves(leaves);
     if n < 2 {
         return Clustering { merges, clusters };
     }
@@ -54,9 +55,8 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
     let mut bounds: Vec<ClusterBounds> = live.iter().map(|&i| leaves[i as usize]).collect();
     let mut nearest: Vec<u32> = Vec::new();
     let (mut next, mut next_bounds) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    // A round's merges: the ids, the positions, and where the new cluster goes in `next`.
-    let (mut pairs, mut at, mut slots): (Vec<[u32; 2]>, Vec<[usize; 2]>, Vec<usize>) =
-        (Vec::new(), Vec::new(), Vec::new());
+    // A round's merges: the positions of each pair, and where its cluster goes in `next`.
+    let (mut at, mut slots): (Vec<[usize; 2]>, Vec<usize>) = (Vec::new(), Vec::new());
     let mut merged: Vec<ClusterBounds> = Vec::new();
     while live.len() > 1 {
         let len = live.len();
@@ -104,7 +104,6 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
         // The round's merges in order position; their unions in parallel.
         next.clear();
         next_bounds.clear();
-        pairs.clear();
         at.clear();
         slots.clear();
         for i in 0..len {
@@ -113,10 +112,9 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
                 next.push(live[i]);
                 next_bounds.push(bounds[i]);
             } else if i < j {
-                pairs.push([live[i], live[j]]);
                 at.push([i, j]);
                 slots.push(next.len());
-                next.push((clusters.len() + pairs.len() - 1) as u32);
+                next.push((clusters.len() + at.len() - 1) as u32);
                 // Replaced by the union below.
                 next_bounds.push(bounds[i]);
             }
@@ -129,7 +127,7 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
             next_bounds[slot] = *m;
         }
         clusters.extend_from_slice(&merged);
-        merges.extend_from_slice(&pairs);
+        merges.extend(at.iter().map(|&[i, j]| [live[i], live[j]]));
         std::mem::swap(&mut live, &mut next);
         std::mem::swap(&mut bounds, &mut next_bounds);
     }

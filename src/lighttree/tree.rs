@@ -61,18 +61,21 @@ pub struct LightTree {
 }
 
 /// How the trees are clustered.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Builder {
     /// Parallel locally-ordered clustering along a Morton curve
-    /// ([`locally_ordered`](super::locally_ordered), window [`RADIUS`]): O(n) per round, the
-    /// builder for every light count.
-    #[default]
-    LocallyOrdered,
-    /// Like `LocallyOrdered` with another search radius (for the builders benchmark).
-    LocallyOrderedRadius(usize),
+    /// ([`locally_ordered`](super::locally_ordered)) with this search radius: O(n) per round,
+    /// the builder for every light count (the default, at [`RADIUS`]).
+    LocallyOrdered(usize),
     /// Exact greedy clustering ([`agglomerate`](super::agglomerate), exact kd-tree search):
     /// the reference the fast builder is measured against; superlinear on oriented lights.
     Greedy,
+}
+
+impl Default for Builder {
+    fn default() -> Builder {
+        Builder::LocallyOrdered(RADIUS)
+    }
 }
 
 impl LightTree {
@@ -99,8 +102,7 @@ impl LightTree {
             .map(|l| ClusterBounds::new(l.bbox, l.cone, luminance(l.intensity).max(0.0)))
             .collect();
         let Clustering { merges, clusters } = match builder {
-            Builder::LocallyOrdered => locally_ordered(&bounds, c2, RADIUS),
-            Builder::LocallyOrderedRadius(r) => locally_ordered(&bounds, c2, r),
+            Builder::LocallyOrdered(radius) => locally_ordered(&bounds, c2, radius),
             Builder::Greedy => agglomerate(&bounds, c2),
         };
         let n = leaves.len();

@@ -71,34 +71,29 @@ impl Cone {
         // rounding (about 1e-7 per component).
         let along = b.axis - a.axis * a.axis.dot(b.axis);
         let sin_theta = along.length();
-        let turn = half - a.half_angle;
-        if sin_theta < NEAR_LINE {
-            if theta < FRAC_PI_2 {
-                // Nearly the same axis, the plane between them lost in rounding: a's axis with
-                // theta + beta_b holds both (more than beta_a, or a would hold b), at most
-                // theta / 2 wider than the smallest cone.
-                return Cone {
-                    axis: a.axis,
-                    half_angle: pad(theta + b.half_angle),
-                };
-            }
+        let (ortho, widen) = if sin_theta >= NEAR_LINE {
+            (along / sin_theta, 0.0)
+        } else if theta < FRAC_PI_2 {
+            // Nearly the same axis, the plane between them lost in rounding: a's axis with
+            // theta + beta_b holds both (more than beta_a, or a would hold b), at most
+            // theta / 2 wider than the smallest cone.
+            return Cone {
+                axis: a.axis,
+                half_angle: pad(theta + b.half_angle),
+            };
+        } else {
             // Nearly opposite axes: turn in any plane through a's axis. Against the plane
             // through b's, the turned axis is at most 2 (pi - theta) further from b's axis
             // (its angle to b's is at most pi - |turn - (pi - theta)| instead of
             // theta - turn), so the cone widens by that.
-            let ortho = a.axis.any_orthonormal_vector();
-            let axis = (a.axis * turn.cos() + ortho * turn.sin()).normalize();
-            return Cone {
-                axis,
-                half_angle: pad(half + 2.0 * (PI - theta)),
-            };
-        }
+            (a.axis.any_orthonormal_vector(), 2.0 * (PI - theta))
+        };
         // Rotate a's axis toward b's by (half - a.half_angle), in their common plane.
-        let ortho = along / sin_theta;
+        let turn = half - a.half_angle;
         let axis = (a.axis * turn.cos() + ortho * turn.sin()).normalize();
         Cone {
             axis,
-            half_angle: pad(half),
+            half_angle: pad(half + widen),
         }
     }
 
