@@ -2,7 +2,8 @@
 //! illumination" (SIGGRAPH 2005), with Intel Embree answering the rays.
 //!
 //! The pipeline, one module each: [`scene`] (parse and load), [`lights`] (every light as point
-//! lights), [`render`] (integrators over image tiles), [`image`] (EXR, PNG, comparison), with
+//! lights), [`lighttree`] and [`gather`] (the trees over lights and over a pixel's gather
+//! points), [`cuts`] (bounds and cut selection), [`render`] (integrators over image tiles), [`image`] (EXR, PNG, comparison), with
 //! [`embree`] the only place that touches the ray tracer, [`generate`] the benchmark scenes,
 //! and [`cli`] the command line.
 
@@ -14,6 +15,7 @@ pub mod color;
 pub mod cuts;
 pub mod embree;
 pub mod error;
+pub mod gather;
 pub mod generate;
 pub mod image;
 pub mod lights;

@@ -599,5 +599,48 @@ mod tests {
                 prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?} {:?}: sum {exact} > bound {bound}", material.lobe);
             }
         }
+
+        /// Multidimensional lightcuts' pair bound: the gather cluster's strength times the
+        /// light cluster's bound over the cluster's box, cones and largest reflectance is at
+        /// least the sum over every (gather point, light) pair of S_j * M * G * I.
+        #[test]
+        fn pair_bound_is_conservative_for_the_sum_over_pairs(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let kind = kind_of(g.0.next_u64());
+            let material = g.material();
+            let (ncone, vcone) = (g.cone(), g.cone());
+            let gathers: Vec<(Vec3, Vec3, Vec3, f32, Vec3)> = (0..1 + g.0.below(5))
+                .map(|_| {
+                    let (x, n, wo) = (g.point(), g.in_cone(ncone), g.in_cone(vcone));
+                    let kd = material.kd * Vec3::new(g.f(), g.f(), g.f());
+                    (x, n, wo, 10f32.powf(g.f() * 4.0 - 3.0), kd)
+                })
+                .collect();
+            let receiver = Receiver {
+                bbox: gathers.iter().fold(Aabb::EMPTY, |b, p| b.union(Aabb::point(p.0))),
+                normal: ncone,
+                view: vcone,
+                material: &material,
+                kd: gathers.iter().fold(Vec3::ZERO, |k, p| k.max(p.4)),
+            };
+            let strength: f32 = gathers.iter().map(|p| p.3).sum();
+            let lights: Vec<_> = (0..1 + g.0.below(5)).map(|_| light(&mut g, kind)).collect();
+            let node = node_of(&lights);
+            let bound = strength * cluster_bound(kind, &receiver, &node);
+            prop_assert!(!bound.is_nan() && bound >= 0.0);
+            let mut exact = 0.0f64;
+            for &(x, n, wo, s, kd) in &gathers {
+                for l in &lights {
+                    let (d, geo) = exact_g(kind, x, l);
+                    if d == Vec3::ZERO { continue; }
+                    let wi = d.normalize();
+                    let m = material.brdf(kd, n, wi, wo) * n.dot(wi).max(0.0);
+                    exact += (s * luminance(m * l.2) * geo) as f64;
+                }
+            }
+            if exact.is_finite() {
+                prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?} {:?}: sum {exact} > bound {bound}", material.lobe);
+            }
+        }
     }
 }

@@ -1,9 +1,12 @@
 //! Lightcuts proper: conservative error bounds of a light cluster at a receiver, and the
 //! cut selection that refines the light trees until every cluster's bound is below a fraction
-//! of the estimate (Walter et al. 2005, sections 4.2 and 4.3).
+//! of the estimate (Walter et al. 2005, sections 4.2 and 4.3), and the cut through a pixel's
+//! product graph of gather points and lights (multidimensional lightcuts, Walter et al. 2006).
 
 mod bounds;
 mod cut;
+mod product;
 
 pub use bounds::{Receiver, cluster_bound, cos_bound, geometric_bound, material_bound, unit_box};
 pub use cut::{CutSettings, CutStats, select_cut};
+pub use product::select_product_cut;

@@ -2,12 +2,12 @@
 //! the clusters in the order they were merged, the root last.
 
 use glam::Vec3;
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::agglomerate::agglomerate;
 use super::cluster::{ClusterBounds, Clustering};
 use super::locally_ordered::{RADIUS, locally_ordered};
+use super::representatives::Representatives;
 use crate::color::luminance;
 use crate::lights::{LightKind, LightSet};
 use crate::math::{Aabb, Cone};
@@ -49,15 +49,11 @@ pub struct LightTree {
     pub kind: LightKind,
     /// Leaves (one per light, in light order) then clusters; the root is last.
     pub nodes: Vec<Node>,
-    /// Number of leaves: node i < `lights` is light i.
-    lights: usize,
     /// Independent sets of representatives (Walter et al. 2005 choose one at random per
     /// cluster; several independent choices let each eye ray of a pixel use its own, so that
-    /// their errors average out within the pixel instead of repeating).
-    sets: usize,
-    /// The representative of cluster `c` in set `s`, an index into the type's light list:
-    /// `representatives[(c - lights) * sets + s]`.
-    representatives: Vec<u32>,
+    /// their errors average out within the pixel instead of repeating); node i < the number
+    /// of lights is light i.
+    representatives: Representatives,
 }
 
 /// How the trees are clustered.
@@ -120,58 +116,29 @@ impl LightTree {
                 clamp_distance_squared: na.clamp_distance_squared.min(nb.clamp_distance_squared),
             });
         }
-        // Which child each set's representative comes from (bit s set: the first), drawn in
-        // parallel from the seed and the node's index; one independent draw per set, set 0
-        // first. (Stratifying the draws across the sets by a shared shift was measured worse:
-        // neighbouring sets then agree below the first level.)
-        let choices: Vec<u64> = merges
-            .par_iter()
-            .enumerate()
-            .with_min_len(4096)
-            .map(|(k, &[a, b])| {
-                let (la, lb) = (
-                    luminance(nodes[a as usize].intensity).max(0.0),
-                    luminance(nodes[b as usize].intensity).max(0.0),
-                );
-                let index = (n + k) as u64;
-                let mut rng = Rng::new(seed, Stream::LightTree, &[kind as u64, index]);
-                let p_a = if la + lb > 0.0 { la / (la + lb) } else { 0.5 };
-                (0..sets).fold(0u64, |bits, s| bits | ((rng.next_f32() < p_a) as u64) << s)
-            })
-            .collect();
-        // Filled in merge order: a cluster's representatives are looked up in its children,
-        // which are already in place.
-        let mut tree = LightTree {
-            kind,
-            lights: n,
-            nodes,
+        let representatives = Representatives::draw(
+            n,
+            &merges,
             sets,
-            representatives: Vec::with_capacity(merges.len() * sets),
-        };
-        for (&[a, b], bits) in merges.iter().zip(choices) {
-            for s in 0..sets {
-                let child = if bits >> s & 1 == 1 { a } else { b };
-                let r = tree.representative(child, s);
-                tree.representatives.push(r);
-            }
-        }
-        Some(tree)
+            |node| luminance(nodes[node as usize].intensity),
+            |node| Rng::new(seed, Stream::LightTree, &[kind as u64, node as u64]),
+        );
+        Some(LightTree {
+            kind,
+            nodes,
+            representatives,
+        })
     }
 
     /// The representative of `node` in representative set `set` (taken modulo the number of
     /// sets): an index into the type's light list. A leaf is its own light.
     pub fn representative(&self, node: u32, set: usize) -> u32 {
-        let i = node as usize;
-        if i < self.lights {
-            node
-        } else {
-            self.representatives[(i - self.lights) * self.sets + set % self.sets]
-        }
+        self.representatives.get(node, set)
     }
 
     /// The number of representative sets.
     pub fn sets(&self) -> usize {
-        self.sets
+        self.representatives.sets()
     }
 
     /// The root's index.

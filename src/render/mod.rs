@@ -8,8 +8,10 @@ mod brute;
 mod integrator;
 mod light_bvh;
 mod lightcuts;
+mod mdlc;
 mod power;
 mod prepared;
+mod sensor;
 mod shading;
 mod stats;
 mod swz94;
@@ -18,25 +20,28 @@ mod ward91;
 use std::io::IsTerminal;
 use std::time::Instant;
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use rayon::prelude::*;
 
 pub use brute::Brute;
-pub use integrator::{Integrator, SampleKey};
+pub use integrator::{
+    GatherPoint, Integrator, PerPoint, Pixel, PixelIntegrator, PixelKey, SampleKey,
+};
 pub use light_bvh::{LightBvh, importance};
 pub use lightcuts::Lightcuts;
+pub use mdlc::Mdlc;
 pub use power::{Power, PowerDistribution};
 pub use prepared::Prepared;
+pub use sensor::{SensorSample, eye_rays};
 pub use shading::{LightTerm, ShadingPoint, intensity, locate};
 pub use stats::{Counters, IndirectReport, RenderStats, Seconds};
 pub use swz94::Swz94;
 pub use ward91::Ward91;
 
-use crate::color::luminance;
 use crate::cuts::CutSettings;
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelSamples};
-use crate::sampling::{Rng, Stream, radical_inverse_base2};
+use crate::sampling::{Rng, Stream};
 use crate::scene::{BaselineSettings, Camera, Method};
 
 /// Which pixels to render.
@@ -202,45 +207,7 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
         .build()
         .map_err(|e| Error::Internal(format!("cannot start threads: {e}")))?;
     let camera = prepared.scene.camera();
-    let integrator: Box<dyn Integrator> = match options.method {
-        Method::Brute => Box::new(Brute {
-            lights: &prepared.lights,
-            rays: &prepared.rays,
-        }),
-        Method::Lightcuts => Box::new(Lightcuts {
-            lights: &prepared.lights,
-            trees: prepared.trees(),
-            rays: &prepared.rays,
-            settings: options.cut,
-        }),
-        Method::Power => Box::new(Power {
-            lights: &prepared.lights,
-            power: prepared.power(),
-            rays: &prepared.rays,
-            samples: baseline.samples,
-            seed: options.seed,
-        }),
-        Method::LightBvh => Box::new(LightBvh {
-            lights: &prepared.lights,
-            trees: prepared.trees(),
-            rays: &prepared.rays,
-            samples: baseline.samples,
-            seed: options.seed,
-        }),
-        Method::Ward91 => Box::new(Ward91 {
-            lights: &prepared.lights,
-            rays: &prepared.rays,
-            fraction: baseline.ward_fraction,
-        }),
-        Method::Swz94 => Box::new(Swz94::new(
-            &prepared.scene,
-            &prepared.lights,
-            prepared.power(),
-            &prepared.rays,
-            baseline.samples,
-            options.seed,
-        )),
-    };
+    let integrator = integrator(prepared, options);
     let bar = progress_bar(options.progress, pixels.len());
 
     let start = Instant::now();
@@ -249,16 +216,17 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
             .par_chunks(CHUNK)
             .map(|chunk| {
                 let mut counters = Counters::default();
+                let mut points = Vec::new();
                 let values = chunk
                     .iter()
-                    .map(|&(x, y)| {
+                    .map(|&xy| {
                         pixel(
                             prepared,
                             &camera,
                             integrator.as_ref(),
                             options.seed,
-                            x,
-                            y,
+                            xy,
+                            &mut points,
                             &mut counters,
                         )
                     })
@@ -315,58 +283,112 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
     })
 }
 
-/// One pixel and its mean cut size: the box-filtered mean of `spp` eye rays, through the centre for one ray, else
-/// at jittered Hammersley points (x stratified, y the radical inverse, both randomised per
-/// pixel) so that any spp is well stratified.
-fn pixel(
-    prepared: &Prepared,
+/// The integrator `options` name, over `prepared`.
+fn integrator<'a>(
+    prepared: &'a Prepared,
+    options: &RenderOptions,
+) -> Box<dyn PixelIntegrator + 'a> {
+    let baseline = options.baseline;
+    match options.method {
+        Method::Brute => Box::new(PerPoint(Brute {
+            lights: &prepared.lights,
+            rays: &prepared.rays,
+        })),
+        Method::Lightcuts => Box::new(PerPoint(Lightcuts {
+            lights: &prepared.lights,
+            trees: prepared.trees(),
+            rays: &prepared.rays,
+            settings: options.cut,
+        })),
+        Method::Mdlc => Box::new(Mdlc {
+            lights: &prepared.lights,
+            trees: prepared.trees(),
+            rays: &prepared.rays,
+            settings: options.cut,
+            seed: options.seed,
+        }),
+        Method::Power => Box::new(PerPoint(Power {
+            lights: &prepared.lights,
+            power: prepared.power(),
+            rays: &prepared.rays,
+            samples: baseline.samples,
+            seed: options.seed,
+        })),
+        Method::LightBvh => Box::new(PerPoint(LightBvh {
+            lights: &prepared.lights,
+            trees: prepared.trees(),
+            rays: &prepared.rays,
+            samples: baseline.samples,
+            seed: options.seed,
+        })),
+        Method::Ward91 => Box::new(PerPoint(Ward91 {
+            lights: &prepared.lights,
+            rays: &prepared.rays,
+            fraction: baseline.ward_fraction,
+        })),
+        Method::Swz94 => Box::new(PerPoint(Swz94::new(
+            &prepared.scene,
+            &prepared.lights,
+            prepared.power(),
+            &prepared.rays,
+            baseline.samples,
+            options.seed,
+        ))),
+    }
+}
+
+/// One pixel: its eye rays ([`eye_rays`]) traced, emission and background weighed in
+/// directly, the hits handed to the integrator as gather points (in `points`, reused between
+/// pixels); with the mean size of its cuts and whether one stopped at `max_cut`.
+fn pixel<'a>(
+    prepared: &'a Prepared,
     camera: &Camera,
-    integrator: &dyn Integrator,
+    integrator: &dyn PixelIntegrator,
     seed: u64,
-    x: u32,
-    y: u32,
+    (x, y): (u32, u32),
+    points: &mut Vec<GatherPoint<'a>>,
     counters: &mut Counters,
 ) -> PixelValue {
-    let (cut_nodes, at_max_cut) = (counters.cut_nodes, counters.at_max_cut);
+    let before = *counters;
+    counters.pixels += 1;
     let film = prepared.scene.film;
-    let spp = film.spp;
-    let index = y as u64 * film.width as u64 + x as u64;
-    let mut rng = Rng::new(seed, Stream::Camera, &[index]);
-    let shift = rng.next_f32();
-    let mut sum = Vec3::ZERO;
-    for s in 0..spp {
-        let offset = if spp == 1 {
-            Vec2::splat(0.5)
-        } else {
-            Vec2::new(
-                (s as f32 + rng.next_f32()) / spp as f32,
-                (radical_inverse_base2(s) + shift).fract(),
-            )
-        };
-        let ray = camera.ray(Vec2::new(x as f32, y as f32) + offset);
+    points.clear();
+    let mut direct = Vec3::ZERO;
+    for eye in eye_rays(camera, film.width, film.spp, seed, (x, y)) {
         counters.eye_rays += 1;
-        match prepared.rays.intersect(&ray) {
+        match prepared.rays.intersect(&eye.ray) {
             Some(hit) => {
-                let sp = ShadingPoint::new(&prepared.scene, &ray, &hit);
+                let sp = ShadingPoint::new(&prepared.scene, &eye.ray, &hit);
                 counters.shading_points += 1;
-                let key = SampleKey {
-                    x,
-                    y,
-                    pixel: index,
-                    sample: s,
-                };
-                let reflected = integrator.radiance(&sp, key, counters);
-                counters.reflected_luminance += luminance(reflected) as f64;
-                sum += sp.emitted() + reflected;
+                direct += sp.emitted() * eye.weight;
+                points.push(GatherPoint {
+                    sp,
+                    strength: eye.weight,
+                    sample: eye.sample,
+                });
             }
-            None => sum += prepared.scene.background(ray.dir),
+            None => direct += prepared.scene.background(eye.ray.dir) * eye.weight,
         }
     }
-    let cut = (counters.cut_nodes - cut_nodes) as f32 / spp as f32;
+    let key = PixelKey {
+        x,
+        y,
+        pixel: y as u64 * film.width as u64 + x as u64,
+    };
+    let reflected = integrator.pixel(
+        &Pixel {
+            key,
+            points,
+            direct,
+        },
+        counters,
+    );
+    let cuts = counters.cuts - before.cuts;
+    let cut = (counters.cut_nodes - before.cut_nodes) as f32 / cuts.max(1) as f32;
     (
-        (sum / spp as f32).to_array(),
+        (direct + reflected).to_array(),
         cut,
-        counters.at_max_cut > at_max_cut,
+        counters.at_max_cut > before.at_max_cut,
     )
 }
 

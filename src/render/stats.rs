@@ -9,20 +9,24 @@ use crate::lighttree::TreeSizes;
 /// pixels and the chunks in order, so that their totals do not depend on the thread schedule.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Counters {
+    /// Pixels rendered.
+    pub pixels: u64,
     /// Eye rays traced.
     pub eye_rays: u64,
     /// Eye rays that hit a surface and were shaded.
     pub shading_points: u64,
     /// Shadow rays traced.
     pub shadow_rays: u64,
-    /// Clusters in the cuts, summed over shading points (brute force: every light).
+    /// Cuts made: one per shading point, or one per pixel with gather points (mdlc).
+    pub cuts: u64,
+    /// Clusters (mdlc: pairs of clusters) in the cuts, summed over cuts (brute force: every
+    /// light).
     pub cut_nodes: u64,
     /// The largest cut.
     pub max_cut: u64,
-    /// Shading points whose cut stopped at the maximum cut size with a bound still over the
-    /// threshold.
+    /// Cuts that stopped at the maximum cut size with a bound still over the threshold.
     pub at_max_cut: u64,
-    /// Light-tree nodes whose bound and estimate were computed.
+    /// Tree nodes (mdlc: product-graph nodes) whose bound and estimate were computed.
     pub nodes_visited: u64,
     /// Luminance of the reflected radiance of every shading point (emission excluded).
     pub reflected_luminance: f64,
@@ -31,8 +35,9 @@ pub struct Counters {
 }
 
 impl Counters {
-    /// Counts one shading point's cut.
+    /// Counts one cut.
     pub fn record_cut(&mut self, size: u64, visited: u64, at_max_cut: bool) {
+        self.cuts += 1;
         self.cut_nodes += size;
         self.at_max_cut += at_max_cut as u64;
         self.max_cut = self.max_cut.max(size);
@@ -42,9 +47,11 @@ impl Counters {
 
 impl std::ops::AddAssign for Counters {
     fn add_assign(&mut self, o: Counters) {
+        self.pixels += o.pixels;
         self.eye_rays += o.eye_rays;
         self.shading_points += o.shading_points;
         self.shadow_rays += o.shadow_rays;
+        self.cuts += o.cuts;
         self.cut_nodes += o.cut_nodes;
         self.max_cut = self.max_cut.max(o.max_cut);
         self.at_max_cut += o.at_max_cut;
@@ -127,17 +134,25 @@ pub struct RenderStats {
     pub shadow_rays_per_eye_ray: f64,
     /// Shadow rays per second of render time.
     pub shadow_rays_per_second: f64,
-    /// Mean clusters in a shading point's cut (brute force and ward91: the number of lights;
-    /// power and light-bvh: the samples; swz94: the important lights plus the samples).
+    /// Mean clusters in a cut (brute force and ward91: the number of lights; power and
+    /// light-bvh: the samples; swz94: the important lights plus the samples). A cut is a
+    /// shading point's, or for mdlc a pixel's, counted in pairs of clusters.
     pub avg_cut_size: f64,
     /// The largest cut.
     pub max_cut_size: u64,
-    /// The share of shading points whose cut stopped at `max_cut` with a cluster's bound still
+    /// The share of cuts that stopped at `max_cut` with a cluster's bound still
     /// over the threshold (lightcuts; 0 for the other methods).
     pub fraction_at_max_cut: f64,
     /// Light-tree nodes evaluated per eye ray (light-bvh: the nodes whose importance was
-    /// computed).
+    /// computed; mdlc: product-graph nodes).
     pub nodes_visited_per_eye_ray: f64,
+    /// Eye rays that hit a surface, per pixel: the gather points of multidimensional
+    /// lightcuts.
+    pub gather_points_per_pixel: f64,
+    /// shadow_rays / pixels.
+    pub shadow_rays_per_pixel: f64,
+    /// Tree nodes (mdlc: product-graph nodes) evaluated per pixel.
+    pub nodes_visited_per_pixel: f64,
     /// Phase timings.
     pub seconds: Seconds,
 }

@@ -27,7 +27,7 @@ use crate::image::{PixelSamples, compare};
 use crate::render::{Pixels, Prepared, RenderOptions, RenderOutput, Selection, render};
 use crate::scene::{BaselineSettings, Method, Scene};
 
-/// One method with its parameter: the threshold of lightcuts, the samples per eye ray of
+/// One method with its parameter: the threshold of lightcuts and mdlc, the samples per eye ray of
 /// power, light-bvh and swz94, the untested fraction of ward91; none for brute force.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Setting {
@@ -43,8 +43,9 @@ fn method_name<S: serde::Serializer>(m: &Method, s: S) -> std::result::Result<S:
 }
 
 impl Setting {
-    /// The settings the issue asks for: lightcuts at thresholds 0.005 to 0.1, each baseline
-    /// over a range of effort from fast and noisy to slow and accurate.
+    /// The settings the issue asks for: lightcuts and multidimensional lightcuts at
+    /// thresholds 0.005 to 0.1, each baseline over a range of effort from fast and noisy to
+    /// slow and accurate.
     pub fn defaults() -> Vec<Setting> {
         let mut all = Vec::new();
         let mut add = |method, values: &[f64]| {
@@ -54,6 +55,7 @@ impl Setting {
             }))
         };
         add(Method::Lightcuts, &[0.005, 0.01, 0.02, 0.05, 0.1]);
+        add(Method::Mdlc, &[0.002, 0.005, 0.01, 0.02, 0.05]);
         add(
             Method::Power,
             &[1.0, 4.0, 16.0, 64.0, 256.0, 1024.0, 4096.0],
@@ -77,7 +79,7 @@ impl Setting {
         let mut baseline = BaselineSettings::default();
         if let Some(v) = self.value {
             match self.method {
-                Method::Lightcuts => cut.threshold = v as f32,
+                Method::Lightcuts | Method::Mdlc => cut.threshold = v as f32,
                 Method::Power | Method::LightBvh | Method::Swz94 => baseline.samples = v as u32,
                 Method::Ward91 => baseline.ward_fraction = v as f32,
                 Method::Brute => {}

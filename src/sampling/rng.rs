@@ -28,6 +28,10 @@ pub enum Stream {
     Regions = 10,
     /// Variation (object placement, sizes, colours) in the scenes `lightcuts generate` writes.
     Generate = 11,
+    /// Lens positions of eye rays (depth of field).
+    Lens = 12,
+    /// Representatives of a pixel's gather clusters (multidimensional lightcuts).
+    GatherTree = 13,
 }
 
 /// SplitMix64 (Steele, Lea, Flood 2014): a fast generator whose output mixer also serves to

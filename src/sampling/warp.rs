@@ -46,9 +46,37 @@ pub fn radical_inverse_base2(i: u32) -> f32 {
     (i.reverse_bits() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 
+/// The radical inverse of `i` in a prime `base` (Halton 1960), in [0, 1): the digits of `i`
+/// mirrored about the radix point.
+pub fn radical_inverse(base: u32, mut i: u32) -> f32 {
+    let inv = 1.0 / base as f64;
+    let (mut value, mut scale) = (0.0f64, inv);
+    while i > 0 {
+        value += (i % base) as f64 * scale;
+        i /= base;
+        scale *= inv;
+    }
+    // f64 then rounded down below 1: an f32 of 0.99999997 must not round up to 1.
+    (value as f32).min(1.0 - f32::EPSILON / 2.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn radical_inverse_mirrors_the_digits() {
+        assert_eq!(radical_inverse(2, 6), radical_inverse_base2(6));
+        // 7 = 21 in base 3: 0.12 in base 3 = 1/3 + 2/9.
+        assert!((radical_inverse(3, 7) - (1.0 / 3.0 + 2.0 / 9.0)).abs() < 1e-7);
+        // The first 25 points in base 5 are the 25 strata of width 1/25, one each.
+        let mut seen = [false; 25];
+        for i in 0..25 {
+            seen[(radical_inverse(5, i) * 25.0) as usize] = true;
+        }
+        assert!(seen.iter().all(|&s| s));
+        assert!(radical_inverse(3, u32::MAX) < 1.0);
+    }
 
     #[test]
     fn triangle_warp_stays_inside_and_is_uniform() {

@@ -1,11 +1,13 @@
-//! The pinhole camera.
+//! The camera: a pinhole, or a thin lens for depth of field.
 
 use glam::{Vec2, Vec3};
 
 use crate::embree::Ray;
+use crate::sampling::square_to_disk;
 
-/// A pinhole camera. Film coordinates are pixels with (0, 0) the top-left corner of the image;
-/// the image is not mirrored (looking toward -z with +y up, world +x is on the right).
+/// A pinhole camera, or a thin lens when its aperture is open. Film coordinates are pixels
+/// with (0, 0) the top-left corner of the image; the image is not mirrored (looking toward -z
+/// with +y up, world +x is on the right).
 #[derive(Clone, Debug)]
 pub struct Camera {
     position: Vec3,
@@ -16,6 +18,33 @@ pub struct Camera {
     up: Vec3,
     width: f32,
     height: f32,
+    lens: Lens,
+}
+
+/// A thin lens (Pharr, Jakob and Humphreys, PBRT 3rd ed., section 6.2.3): every ray through
+/// a film position passes through the same point of the plane of focus, wherever it leaves
+/// the lens, so that a point at depth d off that plane is spread over a disk of radius
+/// `aperture_radius * |d - focus_distance| / focus_distance` (world units, measured in the
+/// plane at depth d).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lens {
+    /// Radius of the aperture, world units; 0 is a pinhole.
+    pub aperture_radius: f32,
+    /// Distance of the plane of focus along the view direction, world units (> 0).
+    pub focus_distance: f32,
+}
+
+impl Lens {
+    /// A pinhole: every ray leaves from the camera position.
+    pub const PINHOLE: Lens = Lens {
+        aperture_radius: 0.0,
+        focus_distance: 1.0,
+    };
+
+    /// Whether rays leave from more than one point.
+    pub fn is_open(&self) -> bool {
+        self.aperture_radius > 0.0
+    }
 }
 
 impl Camera {
@@ -45,17 +74,51 @@ impl Camera {
             up: true_up * half_h,
             width: width as f32,
             height: height as f32,
+            lens: Lens::PINHOLE,
         })
     }
 
-    /// The eye ray through film position `film` (pixels, continuous).
+    /// The same camera with a thin lens; `None` unless the aperture radius is finite and
+    /// >= 0 and the focus distance finite and > 0.
+    pub fn with_lens(self, lens: Lens) -> Option<Camera> {
+        let valid = lens.aperture_radius.is_finite()
+            && lens.aperture_radius >= 0.0
+            && lens.focus_distance.is_finite()
+            && lens.focus_distance > 0.0;
+        valid.then_some(Camera { lens, ..self })
+    }
+
+    /// The lens.
+    pub fn lens(&self) -> Lens {
+        self.lens
+    }
+
+    /// The eye ray through film position `film` (pixels, continuous) from the centre of the
+    /// lens.
     pub fn ray(&self, film: Vec2) -> Ray {
+        self.lens_ray(film, Vec2::splat(0.5))
+    }
+
+    /// The eye ray through film position `film` leaving the lens at `lens` (a point of the
+    /// unit square, mapped uniformly onto the aperture disk; (0.5, 0.5) is the centre).
+    pub fn lens_ray(&self, film: Vec2, lens: Vec2) -> Ray {
         let sx = 2.0 * film.x / self.width - 1.0;
         let sy = 1.0 - 2.0 * film.y / self.height;
-        let dir = (self.forward + self.right * sx + self.up * sy).normalize();
+        let through = self.forward + self.right * sx + self.up * sy;
+        if !self.lens.is_open() {
+            return Ray {
+                origin: self.position,
+                dir: through.normalize(),
+            };
+        }
+        // `through` has unit length along the view direction: the ray from the centre meets
+        // the plane of focus at `focus_distance` times it.
+        let focus = self.position + through * self.lens.focus_distance;
+        let disk = square_to_disk(lens) * self.lens.aperture_radius;
+        let origin = self.position + self.right.normalize() * disk.x + self.up.normalize() * disk.y;
         Ray {
-            origin: self.position,
-            dir,
+            origin,
+            dir: (focus - origin).normalize(),
         }
     }
 }
@@ -75,6 +138,68 @@ mod tests {
         // 90 degrees vertical: the top edge is at 45 degrees.
         let top = c.ray(Vec2::new(100.0, 0.0)).dir;
         assert!((top.y - top.z.abs()).abs() < 1e-6);
+    }
+
+    /// Where `ray` meets the plane z = `z`.
+    fn at_depth(ray: &Ray, z: f32) -> Vec3 {
+        ray.origin + ray.dir * ((z - ray.origin.z) / ray.dir.z)
+    }
+
+    #[test]
+    fn thin_lens_focuses_its_plane_and_blurs_others_by_the_circle_of_confusion() {
+        let (radius, focus) = (0.25, 10.0);
+        let c = Camera::new(Vec3::ZERO, -Vec3::Z, Vec3::Y, 40.0, 64, 48)
+            .unwrap()
+            .with_lens(Lens {
+                aperture_radius: radius,
+                focus_distance: focus,
+            })
+            .unwrap();
+        let pinhole = Camera::new(Vec3::ZERO, -Vec3::Z, Vec3::Y, 40.0, 64, 48).unwrap();
+        let film = Vec2::new(13.3, 40.7);
+        let sharp = at_depth(&pinhole.ray(film), -focus);
+        // At the plane of focus every lens position meets the pinhole's point; at depth d
+        // they spread to radius * |d - focus| / focus around the pinhole's point there.
+        for d in [4.0f32, 25.0] {
+            let centre = at_depth(&pinhole.ray(film), -d);
+            let coc = radius * (d - focus).abs() / focus;
+            let mut farthest = 0.0f32;
+            for i in 0..64 {
+                for j in 0..64 {
+                    let u = Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 64.0);
+                    let ray = c.lens_ray(film, u);
+                    assert!((ray.origin.length()) <= radius * (1.0 + 1e-5));
+                    assert!((at_depth(&ray, -focus) - sharp).length() < 1e-4);
+                    farthest = farthest.max((at_depth(&ray, -d) - centre).length());
+                }
+            }
+            // The outermost samples sit half a stratum inside the rim: within 1%.
+            assert!(
+                (farthest - coc).abs() < 0.01 * coc,
+                "depth {d}: spread {farthest}, circle of confusion {coc}"
+            );
+        }
+        // A closed aperture is the pinhole.
+        let closed = c.clone().with_lens(Lens::PINHOLE).unwrap();
+        assert_eq!(
+            closed.lens_ray(film, Vec2::new(0.1, 0.9)).dir,
+            pinhole.ray(film).dir
+        );
+        assert!(
+            c.clone()
+                .with_lens(Lens {
+                    aperture_radius: -1.0,
+                    focus_distance: 1.0
+                })
+                .is_none()
+        );
+        assert!(
+            c.with_lens(Lens {
+                aperture_radius: 1.0,
+                focus_distance: 0.0
+            })
+            .is_none()
+        );
     }
 
     #[test]

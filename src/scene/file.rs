@@ -57,7 +57,7 @@ fn one() -> Spanned<u32> {
     Spanned::new(0..0, 1)
 }
 
-/// `[camera]`: a pinhole camera.
+/// `[camera]`: a pinhole camera, or a thin lens when `aperture_radius` > 0.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
@@ -70,6 +70,12 @@ pub struct CameraSection {
     pub up: [f32; 3],
     /// Vertical field of view, degrees.
     pub fov_y_deg: f32,
+    /// Radius of the thin lens's aperture, world units (default 0: a pinhole).
+    #[serde(default)]
+    pub aperture_radius: f32,
+    /// Distance of the plane of focus along the view direction, world units (default: the
+    /// distance to `look_at`).
+    pub focus_distance: Option<f32>,
 }
 
 fn y_up() -> [f32; 3] {
@@ -341,6 +347,11 @@ pub enum Method {
     #[serde(rename = "lightcuts")]
     #[value(name = "lightcuts")]
     Lightcuts,
+    /// Multidimensional lightcuts: one cut per pixel through the product of its gather points
+    /// and the light trees.
+    #[serde(rename = "mdlc")]
+    #[value(name = "mdlc")]
+    Mdlc,
     /// Monte Carlo: lights drawn in proportion to their power.
     #[serde(rename = "power")]
     #[value(name = "power")]
@@ -366,6 +377,7 @@ impl Method {
         match self {
             Method::Brute => "brute",
             Method::Lightcuts => "lightcuts",
+            Method::Mdlc => "mdlc",
             Method::Power => "power",
             Method::LightBvh => "light-bvh",
             Method::Ward91 => "ward91",
@@ -376,7 +388,7 @@ impl Method {
     /// Whether the method needs the light trees (built before rendering, so that their time
     /// is not counted as render time).
     pub fn uses_trees(self) -> bool {
-        matches!(self, Method::Lightcuts | Method::LightBvh)
+        matches!(self, Method::Lightcuts | Method::Mdlc | Method::LightBvh)
     }
 }
 

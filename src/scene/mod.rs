@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
-pub use camera::Camera;
+pub use camera::{Camera, Lens};
 pub use file::{Method, SceneFile};
 pub use geometry::Geometry;
 pub use material::{Lobe, Material};
@@ -70,6 +70,8 @@ pub struct View {
     pub up: Vec3,
     /// Vertical field of view, degrees.
     pub fov_y_deg: f32,
+    /// The thin lens (`Lens::PINHOLE` unless `[camera] aperture_radius` > 0).
+    pub lens: Lens,
 }
 
 /// A loaded scene: everything a render needs but the lights converted from area lights and
@@ -158,15 +160,30 @@ impl Scene {
             look_at: Vec3::from(c.look_at),
             up: Vec3::from(c.up),
             fov_y_deg: c.fov_y_deg,
+            lens: Lens {
+                aperture_radius: c.aperture_radius,
+                focus_distance: c
+                    .focus_distance
+                    .unwrap_or_else(|| (Vec3::from(c.look_at) - Vec3::from(c.position)).length()),
+            },
         };
         let finite = [c.position, c.look_at, c.up]
             .iter()
             .flatten()
             .all(|x| x.is_finite());
-        if !finite
-            || Camera::new(view.position, view.look_at, view.up, view.fov_y_deg, 1, 1).is_none()
-        {
+        let Some(camera) = Camera::new(view.position, view.look_at, view.up, view.fov_y_deg, 1, 1)
+            .filter(|_| finite)
+        else {
             return Err(at(camera_span, "[camera] needs finite values, look_at away from position, up not along the view, and 0 < fov_y_deg < 180".into()));
+        };
+        if camera.with_lens(view.lens).is_none() {
+            return Err(at(
+                camera_span,
+                format!(
+                    "[camera] aperture_radius must be a finite number >= 0 and focus_distance a finite number > 0, found {} and {}",
+                    view.lens.aperture_radius, view.lens.focus_distance
+                ),
+            ));
         }
 
         let mut materials: Vec<Material> = Vec::new();
@@ -477,7 +494,8 @@ impl Scene {
             self.film.width,
             self.film.height,
         )
-        .expect("view checked at load and film size at least 1")
+        .and_then(|c| c.with_lens(v.lens))
+        .expect("view and lens checked at load and film size at least 1")
     }
 }
 

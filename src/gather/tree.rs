@@ -1,0 +1,253 @@
+//! The gather trees of one pixel (Walter et al. 2006, section 4.1): the gather points of each
+//! material in a binary tree, built with the light trees' greedy builder under the same size
+//! metric (strength for intensity), with representatives drawn by strength as the light
+//! trees draw theirs by intensity. Each node bounds every point below it: positions, normals,
+//! view directions and diffuse reflectance, what the bounds of `cuts` take as a receiver.
+
+use glam::Vec3;
+
+use crate::cuts::Receiver;
+use crate::lighttree::{ClusterBounds, Clustering, Representatives, agglomerate};
+use crate::math::{Aabb, Cone};
+use crate::render::GatherPoint;
+use crate::sampling::{Rng, Stream};
+use crate::scene::Material;
+
+/// Independent sets of representatives of a gather tree. A cut pairs one gather cluster with
+/// many light clusters; were they all to use the same representative point, their errors
+/// would add up instead of averaging out, so a pair takes the set its light representative
+/// names (`cuts::select_product_cut`).
+pub const GATHER_SETS: usize = 16;
+
+/// A node of a gather tree: one gather point (leaf) or a cluster of them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GatherNode {
+    /// Total strength of its points (their weights in the pixel).
+    pub strength: f32,
+    /// Positions.
+    pub bbox: Aabb,
+    /// Normals (turned to the viewer's side).
+    pub normal: Cone,
+    /// Directions toward the viewer.
+    pub view: Cone,
+    /// Diffuse reflectance, per channel the largest of its points' (texture applied).
+    pub kd: Vec3,
+    /// Children, or `None` for a leaf.
+    pub children: Option<[u32; 2]>,
+}
+
+/// The gather points of one material: leaves first (node i < n is the tree's i-th point),
+/// then the clusters in merge order, the root last.
+#[derive(Clone, Debug)]
+pub struct GatherTree<'a> {
+    /// The material every point of the tree shares.
+    pub material: &'a Material,
+    /// The nodes.
+    pub nodes: Vec<GatherNode>,
+    /// Leaf i is gather point `points[i]` of the pixel.
+    pub points: Vec<u32>,
+    representatives: Representatives,
+}
+
+impl<'a> GatherTree<'a> {
+    /// The root's index.
+    pub fn root(&self) -> u32 {
+        self.nodes.len() as u32 - 1
+    }
+
+    /// The representative of `node` in set `set` (taken modulo [`GATHER_SETS`]): an index
+    /// into the pixel's gather points.
+    pub fn representative(&self, node: u32, set: usize) -> u32 {
+        self.points[self.representatives.get(node, set) as usize]
+    }
+
+    /// What the bounds see of `node`: a box of points with cones of normals and views.
+    pub fn receiver(&self, node: u32) -> Receiver<'a> {
+        let n = &self.nodes[node as usize];
+        Receiver {
+            bbox: n.bbox,
+            normal: n.normal,
+            view: n.view,
+            material: self.material,
+            kd: n.kd,
+        }
+    }
+}
+
+/// One gather tree per material seen in a pixel, in the order the materials first appear
+/// among the gather points.
+#[derive(Clone, Debug, Default)]
+pub struct GatherForest<'a> {
+    /// The trees.
+    pub trees: Vec<GatherTree<'a>>,
+}
+
+impl<'a> GatherForest<'a> {
+    /// The gather trees of pixel `pixel`'s gather points; representatives drawn from `seed`
+    /// and the pixel.
+    pub fn build(points: &[GatherPoint<'a>], seed: u64, pixel: u64) -> GatherForest<'a> {
+        let mut trees: Vec<GatherTree<'a>> = Vec::new();
+        let mut groups: Vec<(&'a Material, Vec<u32>)> = Vec::new();
+        for (i, p) in points.iter().enumerate() {
+            match groups
+                .iter_mut()
+                .find(|(m, _)| std::ptr::eq(*m, p.sp.material))
+            {
+                Some((_, members)) => members.push(i as u32),
+                None => groups.push((p.sp.material, vec![i as u32])),
+            }
+        }
+        for (g, (material, members)) in groups.into_iter().enumerate() {
+            trees.push(GatherTree::build(material, members, points, seed, pixel, g));
+        }
+        GatherForest { trees }
+    }
+}
+
+impl<'a> GatherTree<'a> {
+    /// The tree over `members` (indices into `points`, all of `material`), the `group`-th of
+    /// pixel `pixel`.
+    fn build(
+        material: &'a Material,
+        members: Vec<u32>,
+        points: &[GatherPoint<'a>],
+        seed: u64,
+        pixel: u64,
+        group: usize,
+    ) -> GatherTree<'a> {
+        let mut nodes: Vec<GatherNode> = members
+            .iter()
+            .map(|&i| {
+                let p = &points[i as usize];
+                GatherNode {
+                    strength: p.strength,
+                    bbox: Aabb::point(p.sp.p),
+                    normal: Cone::of(p.sp.n),
+                    view: Cone::of(p.sp.wo),
+                    kd: p.sp.kd,
+                    children: None,
+                }
+            })
+            .collect();
+        let bounds: Vec<ClusterBounds> = nodes
+            .iter()
+            .map(|n| ClusterBounds::new(n.bbox, n.normal, n.strength))
+            .collect();
+        // c as in the light trees' metric (Walter et al. 2005, section 4.1): the diagonal of
+        // the points' box, so that normals weigh as much as positions at any scale.
+        let c2 = nodes
+            .iter()
+            .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
+            .diagonal_squared();
+        let Clustering { merges, clusters } = agglomerate(&bounds, c2);
+        let n = nodes.len();
+        nodes.reserve(merges.len());
+        for (&[a, b], c) in merges.iter().zip(&clusters[n..]) {
+            let (na, nb) = (nodes[a as usize], nodes[b as usize]);
+            nodes.push(GatherNode {
+                strength: na.strength + nb.strength,
+                bbox: c.bbox,
+                normal: c.cone,
+                view: na.view.union(nb.view),
+                kd: na.kd.max(nb.kd),
+                children: Some([a, b]),
+            });
+        }
+        let representatives = Representatives::draw(
+            n,
+            &merges,
+            GATHER_SETS,
+            |node| nodes[node as usize].strength,
+            |node| {
+                Rng::new(
+                    seed,
+                    Stream::GatherTree,
+                    &[pixel, group as u64, node as u64],
+                )
+            },
+        );
+        GatherTree {
+            material,
+            nodes,
+            points: members,
+            representatives,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::ShadingPoint;
+    use crate::sampling::{Rng, Stream};
+
+    fn point<'a>(rng: &mut Rng, material: &'a Material, sample: u32) -> GatherPoint<'a> {
+        let mut f = || rng.next_f32();
+        let n = Vec3::new(f() - 0.5, f() - 0.5, 1.0).normalize();
+        GatherPoint {
+            sp: ShadingPoint {
+                p: Vec3::new(f(), f(), f()) * 10.0,
+                n,
+                wo: Vec3::new(f() - 0.5, f() - 0.5, 1.0).normalize(),
+                kd: Vec3::new(f(), f(), f()),
+                emission: Vec3::ZERO,
+                material,
+                front: true,
+            },
+            strength: 0.1 + f(),
+            sample,
+        }
+    }
+
+    #[test]
+    fn every_node_bounds_its_points_and_each_material_has_its_tree() {
+        let (a, b) = (
+            Material::diffuse("a", Vec3::splat(0.5)),
+            Material::diffuse("b", Vec3::splat(0.3)),
+        );
+        let mut rng = Rng::new(5, Stream::Camera, &[]);
+        let points: Vec<GatherPoint> = (0..40)
+            .map(|i| point(&mut rng, if i % 3 == 0 { &b } else { &a }, i))
+            .collect();
+        let forest = GatherForest::build(&points, 1, 7);
+        // Materials in the order they first appear: a (point 1), then b... point 0 is b.
+        assert_eq!(forest.trees.len(), 2);
+        assert!(std::ptr::eq(forest.trees[0].material, &b));
+        let mut seen = vec![false; points.len()];
+        for tree in &forest.trees {
+            assert_eq!(tree.nodes.len(), 2 * tree.points.len() - 1);
+            // The leaves below each node, found by walking down.
+            fn below(tree: &GatherTree, node: u32, out: &mut Vec<u32>) {
+                match tree.nodes[node as usize].children {
+                    None => out.push(tree.points[node as usize]),
+                    Some([l, r]) => {
+                        below(tree, l, out);
+                        below(tree, r, out);
+                    }
+                }
+            }
+            for (i, node) in tree.nodes.iter().enumerate() {
+                let mut members = Vec::new();
+                below(tree, i as u32, &mut members);
+                let strength: f32 = members.iter().map(|&m| points[m as usize].strength).sum();
+                assert!((node.strength - strength).abs() <= 1e-5 * strength);
+                for &m in &members {
+                    let p = &points[m as usize];
+                    assert!(std::ptr::eq(p.sp.material, tree.material));
+                    assert!(node.bbox.contains(p.sp.p));
+                    assert!(node.normal.contains(p.sp.n) && node.view.contains(p.sp.wo));
+                    assert!(p.sp.kd.cmple(node.kd).all());
+                }
+                // Every set's representative is one of the node's points.
+                for set in 0..GATHER_SETS {
+                    assert!(members.contains(&tree.representative(i as u32, set)));
+                }
+            }
+            for &p in &tree.points {
+                assert!(!seen[p as usize]);
+                seen[p as usize] = true;
+            }
+        }
+        assert!(seen.iter().all(|&s| s));
+    }
+}

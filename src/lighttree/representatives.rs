@@ -1,0 +1,88 @@
+//! Representatives of a binary tree's clusters (Walter et al. 2005, section 4.1): each
+//! cluster takes the representative of one child, chosen with probability proportional to
+//! the child's weight (a light's luminous intensity, a gather point's strength), so that a
+//! refinement reuses the parent's representative in one child. Shared by the light trees and
+//! the gather trees of multidimensional lightcuts.
+
+use rayon::prelude::*;
+
+use crate::sampling::Rng;
+
+/// Trees with fewer merges than this draw on one thread: a pixel's gather tree is small and
+/// built on a thread already busy rendering.
+const PARALLEL_MERGES: usize = 4096;
+
+/// Independent sets of representatives of every cluster of a tree whose nodes are the leaves
+/// (node i < `leaves` is leaf i) then the clusters in merge order.
+#[derive(Clone, Debug, Default)]
+pub struct Representatives {
+    leaves: usize,
+    sets: usize,
+    /// The representative (a leaf) of cluster `c` in set `s`: `of[(c - leaves) * sets + s]`.
+    of: Vec<u32>,
+}
+
+impl Representatives {
+    /// Draws `sets` (at least 1) independent sets for the tree of `leaves` leaves whose merge
+    /// k (cluster `leaves + k`) joins `merges[k]`. `weight(node)` is a node's weight (>= 0),
+    /// `rng(node)` the generator of a cluster's draws: one draw per set, set 0 first, so that
+    /// set 0 is the same for any number of sets.
+    pub fn draw(
+        leaves: usize,
+        merges: &[[u32; 2]],
+        sets: usize,
+        weight: impl Fn(u32) -> f32 + Sync,
+        rng: impl Fn(u32) -> Rng + Sync,
+    ) -> Representatives {
+        let sets = sets.max(1);
+        debug_assert!(sets <= 64, "one bit per set");
+        // Which child each set's representative comes from (bit s set: the first).
+        let choose = |(k, &[a, b]): (usize, &[u32; 2])| {
+            let (wa, wb) = (weight(a).max(0.0), weight(b).max(0.0));
+            let mut rng = rng((leaves + k) as u32);
+            let p_a = if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 };
+            (0..sets).fold(0u64, |bits, s| bits | ((rng.next_f32() < p_a) as u64) << s)
+        };
+        let choices: Vec<u64> = if merges.len() < PARALLEL_MERGES {
+            merges.iter().enumerate().map(choose).collect()
+        } else {
+            merges
+                .par_iter()
+                .enumerate()
+                .with_min_len(PARALLEL_MERGES)
+                .map(choose)
+                .collect()
+        };
+        // Filled in merge order: a cluster's representatives are looked up in its children,
+        // which are already in place.
+        let mut out = Representatives {
+            leaves,
+            sets,
+            of: Vec::with_capacity(merges.len() * sets),
+        };
+        for (&[a, b], bits) in merges.iter().zip(choices) {
+            for s in 0..sets {
+                let child = if bits >> s & 1 == 1 { a } else { b };
+                let r = out.get(child, s);
+                out.of.push(r);
+            }
+        }
+        out
+    }
+
+    /// The representative of `node` in set `set` (taken modulo the number of sets): a leaf,
+    /// itself for a leaf.
+    pub fn get(&self, node: u32, set: usize) -> u32 {
+        let i = node as usize;
+        if i < self.leaves {
+            node
+        } else {
+            self.of[(i - self.leaves) * self.sets + set % self.sets]
+        }
+    }
+
+    /// The number of sets.
+    pub fn sets(&self) -> usize {
+        self.sets
+    }
+}

@@ -1,0 +1,66 @@
+//! Multidimensional lightcuts (Walter et al. 2006): a pixel's gather points clustered into
+//! gather trees, and one cut through the product of the gather trees and the light trees per
+//! pixel, instead of one lightcut per eye ray.
+
+use glam::Vec3;
+
+use super::Counters;
+use super::integrator::{Pixel, PixelIntegrator};
+use crate::color::luminance;
+use crate::cuts::{CutSettings, select_product_cut};
+use crate::embree;
+use crate::gather::GatherForest;
+use crate::lights::LightSet;
+use crate::lighttree::LightTrees;
+
+/// Multidimensional lightcuts over per-type light trees.
+pub struct Mdlc<'a> {
+    /// The lights the trees index.
+    pub lights: &'a LightSet,
+    /// One tree per light type present.
+    pub trees: &'a LightTrees,
+    /// Answers the shadow rays.
+    pub rays: &'a embree::Scene,
+    /// Threshold (relative to the pixel's estimate) and the largest cut, in pairs per pixel.
+    pub settings: CutSettings,
+    /// Seed of the gather trees' representatives.
+    pub seed: u64,
+}
+
+impl PixelIntegrator for Mdlc<'_> {
+    fn pixel(&self, pixel: &Pixel, counters: &mut Counters) -> Vec3 {
+        let points = pixel.points;
+        if points.is_empty() {
+            return Vec3::ZERO;
+        }
+        let forest = GatherForest::build(points, self.seed, pixel.key.pixel);
+        let mut shadow_rays = 0;
+        let (radiance, cut) = select_product_cut(
+            &forest,
+            self.trees,
+            self.settings,
+            // The threshold is relative to the pixel's value: emission seen in the pixel
+            // counts, so that a lit emitter is not refined to its last light for the few
+            // lights it reflects.
+            luminance(pixel.direct),
+            // A gather point draws the light representatives its eye ray would in lightcuts.
+            |point| points[point as usize].sample as usize,
+            |point, kind, light| match points[point as usize].sp.term(self.lights, kind, light) {
+                Some(t) => {
+                    shadow_rays += 1;
+                    if self.rays.occluded(&t.ray) {
+                        (Vec3::ZERO, 0.0)
+                    } else {
+                        (t.mg, luminance(t.clamped))
+                    }
+                }
+                None => (Vec3::ZERO, 0.0),
+            },
+        );
+        counters.shadow_rays += shadow_rays;
+        counters.clamped_luminance += cut.clamped as f64;
+        counters.reflected_luminance += luminance(radiance) as f64;
+        counters.record_cut(cut.size as u64, cut.nodes_visited as u64, cut.at_max_cut);
+        radiance
+    }
+}
