@@ -18,6 +18,7 @@ pub mod generate;
 pub mod image;
 pub mod lights;
 pub mod lighttree;
+pub mod limits;
 pub mod math;
 pub mod render;
 pub mod report;

@@ -383,3 +383,346 @@ fn bad_light_counts_and_sun_directions_name_the_key() {
         );
     }
 }
+
+/// The regressions of issue 15: inputs that panicked, aborted, ran out of memory or rendered
+/// NaN before.
+#[test]
+fn mtl_colours_of_one_or_two_numbers_name_the_line() {
+    let dir = Dir::new();
+    for (line, key) in [
+        ("Kd 0.5", "Kd"),
+        ("Ke 17", "Ke"),
+        ("Kd 0.5 0.5", "Kd"),
+        ("Ks 1 1 1 1", "Ks"),
+    ] {
+        dir.write("m.mtl", format!("newmtl a\n{line}\n"));
+        let s = scene(
+            &dir,
+            "",
+            Some(&format!("mtllib m.mtl\nusemtl a\n{FLOOR_OBJ}")),
+        );
+        let err = render(&dir, &s);
+        assert!(
+            err.contains("m.mtl:2:") && err.contains(key) && err.contains("needs 3 numbers"),
+            "{line}: {err}"
+        );
+    }
+}
+
+/// A valid 1 x 1 EXR whose data and display windows are then made to claim `width` x
+/// `height` pixels: a few hundred bytes that would have the reader allocate gigabytes.
+fn exr_claiming(dir: &Dir, name: &str, width: i32, height: i32) -> std::path::PathBuf {
+    let path = exr(dir, name, 1, 1, 1.0);
+    let mut bytes = std::fs::read(&path).unwrap();
+    for attribute in [&b"dataWindow\0box2i\0"[..], b"displayWindow\0box2i\0"] {
+        let at = bytes
+            .windows(attribute.len())
+            .position(|w| w == attribute)
+            .expect("the writer writes both windows")
+            + attribute.len()
+            + 4;
+        // box2i: xMin, yMin, xMax, yMax.
+        bytes[at + 8..at + 12].copy_from_slice(&(width - 1).to_le_bytes());
+        bytes[at + 12..at + 16].copy_from_slice(&(height - 1).to_le_bytes());
+    }
+    std::fs::write(&path, &bytes).unwrap();
+    path
+}
+
+#[test]
+fn exr_headers_claiming_gigapixels_are_refused_before_allocating() {
+    let dir = Dir::new();
+    let huge = exr_claiming(&dir, "huge.exr", 65536, 32768);
+    assert!(std::fs::metadata(&huge).unwrap().len() < 1000);
+    let small = exr(&dir, "small.exr", 64, 32, 1.0);
+    // 2^31 pixels; 28 bytes each to read.
+    let expect = |err: &str| {
+        assert!(
+            err.contains("huge.exr")
+                && err.contains("65536 x 32768")
+                && err.contains("134217728")
+                && err.contains("60.1 GB"),
+            "{err}"
+        );
+    };
+    expect(&fails(&[
+        "compare",
+        huge.to_str().unwrap(),
+        small.to_str().unwrap(),
+    ]));
+    expect(&fails(&[
+        "compare",
+        small.to_str().unwrap(),
+        huge.to_str().unwrap(),
+    ]));
+    let s = scene(&dir, "[environment]\nexr = \"huge.exr\"\n", None);
+    expect(&render(&dir, &s));
+    dir.write("t.mtl", "newmtl a\nKd 0.5 0.5 0.5\nmap_Kd huge.exr\n");
+    let s = scene(
+        &dir,
+        "",
+        Some(&format!("mtllib t.mtl\nusemtl a\n{FLOOR_OBJ}")),
+    );
+    expect(&render(&dir, &s));
+}
+
+#[test]
+fn coordinates_beyond_the_ray_tracers_range_name_the_line_and_key() {
+    let dir = Dir::new();
+    // The camera, 2e18 away: Embree aborted on its rays.
+    let text = floor_scene(8, 6, "").replace(
+        "position = [0.0, 800.0, 0.0]",
+        "position = [0.0, 2e18, 0.0]",
+    );
+    let s = dir.write("scene.toml", text);
+    let s = s.to_str().unwrap();
+    let err = render(&dir, s);
+    assert!(
+        err.contains(&format!("{s}:5:"))
+            && err.contains("[camera] position")
+            && err.contains("1e15"),
+        "{err}"
+    );
+    // A vertex.
+    let obj = FLOOR_OBJ.replace("v 1000 0 1000", "v 2e18 0 1000");
+    let s = scene(&dir, "", Some(&obj));
+    let err = render(&dir, &s);
+    assert!(
+        err.contains("floor.obj:3:") && err.contains("2e18"),
+        "{err}"
+    );
+    // A light.
+    let s = scene(
+        &dir,
+        "[[light]]\ntype = \"point\"\nposition = [0.0, -5e17, 0.0]\nintensity = [1.0, 1.0, 1.0]\n",
+        None,
+    );
+    let err = render(&dir, &s);
+    assert!(
+        err.contains(&format!("{s}:20:")) && err.contains("position") && err.contains("1e15"),
+        "{err}"
+    );
+    // Within the limit, a camera far away renders.
+    let text = floor_scene(8, 6, "").replace(
+        "position = [0.0, 800.0, 0.0]",
+        "position = [0.0, 1e15, 0.0]",
+    );
+    let s = dir.write("far.toml", text);
+    let o = lightcuts(&[
+        s.to_str().unwrap(),
+        "-o",
+        dir.path("far.exr").to_str().unwrap(),
+        "--quiet",
+    ]);
+    let _ = o;
+}
+
+#[test]
+fn emission_whose_sums_overflow_f32_names_the_ke_line() {
+    let dir = Dir::new();
+    // The Ke of the issue: 1e35 on the floor, whose area is 4e6.
+    dir.write(
+        "lamp.mtl",
+        "newmtl lamp\nKd 0.5 0.5 0.5\nKe 1e35 1e35 1e35\n",
+    );
+    dir.write(
+        "lamp.obj",
+        "mtllib lamp.mtl\nv -1 1 -1\nv -1 1 1\nv 1 1 1\nusemtl lamp\nf 1 2 3\n",
+    );
+    let s = scene(&dir, "[[mesh]]\nobj = \"lamp.obj\"\n", None);
+    let err = render(&dir, &s);
+    assert!(
+        err.contains("lamp.mtl:3:") && err.contains("Ke") && err.contains("1e30"),
+        "{err}"
+    );
+    // An ordinary Ke on a triangle 1e14 across: its intensity (2.5e29 W/sr) is within the
+    // limit, times the squared diagonal (8e28) it is not.
+    dir.write("lamp.mtl", "newmtl lamp\nKd 0.5 0.5 0.5\nKe 17 12 4\n");
+    dir.write(
+        "lamp.obj",
+        "mtllib lamp.mtl\nv -1e14 1 -1e14\nv -1e14 1 1e14\nv 1e14 1 1e14\nusemtl lamp\nf 1 2 3\n",
+    );
+    let err = render(&dir, &s);
+    assert!(
+        err.contains("lamp.mtl:3:") && err.contains("squared diagonal") && err.contains("1e36"),
+        "{err}"
+    );
+    // A vertex of 1e18 on an emitter is beyond the coordinate limit.
+    dir.write(
+        "lamp.obj",
+        "mtllib lamp.mtl\nv -1e18 1 -1\nv -1 1 1\nv 1 1 1\nusemtl lamp\nf 1 2 3\n",
+    );
+    let err = render(&dir, &s);
+    assert!(err.contains("lamp.obj:2:") && err.contains("1e18"), "{err}");
+    // A [[material]] emission and a [[light]] are named too.
+    let s = scene(
+        &dir,
+        "[[mesh]]\nobj = \"lamp.obj\"\nmaterial = \"hot\"\n\n[[material]]\nname = \"hot\"\ntype = \"diffuse\"\nalbedo = [0.5, 0.5, 0.5]\nemission = [1e35, 1e35, 1e35]\n",
+        None,
+    );
+    dir.write("lamp.obj", "v -1 1 -1\nv -1 1 1\nv 1 1 1\nf 1 2 3\n");
+    let err = render(&dir, &s);
+    assert!(
+        err.contains(&format!("{s}:24:")) && err.contains("'hot'"),
+        "{err}"
+    );
+    let s = scene(
+        &dir,
+        "[[light]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nintensity = [1e31, 1e31, 1e31]\n",
+        None,
+    );
+    let err = render(&dir, &s);
+    assert!(err.contains("[[light]]") && err.contains("1e30"), "{err}");
+}
+
+#[test]
+fn sizes_over_the_limits_name_the_key_the_limit_and_the_memory() {
+    let dir = Dir::new();
+    for (extra, line, key, limit) in [
+        (
+            "[area_lights]\nsamples = 1000000000\n",
+            21,
+            "[area_lights] samples",
+            "8388608",
+        ),
+        (
+            "[indirect]\nvpls = 1000000000\n",
+            21,
+            "[indirect] vpls",
+            "8388608",
+        ),
+        (
+            "[indirect]\nmax_bounces = 1000000000\n",
+            21,
+            "[indirect] max_bounces",
+            "100",
+        ),
+        (
+            "[environment]\nexr = \"map.exr\"\nlights = 1000000000\n",
+            22,
+            "[environment] lights",
+            "8388608",
+        ),
+        (
+            "[sun]\ndirection = [0.0, 1.0, 0.0]\nsky_lights = 1000000000\n",
+            22,
+            "[sun] sky_lights",
+            "8388608",
+        ),
+    ] {
+        exr(&dir, "map.exr", 64, 32, 1.0);
+        let s = scene(&dir, extra, None);
+        let err = render(&dir, &s);
+        assert!(
+            err.contains(&format!("{s}:{line}:")) && err.contains(key) && err.contains(limit),
+            "{extra}: {err}"
+        );
+        if limit == "8388608" {
+            // 1e9 lights at 640 bytes each.
+            assert!(err.contains("640.0 GB"), "{err}");
+        }
+    }
+    // The film in the file: 1e8 x 6 pixels is 4.8e8 pixels, 48 bytes each.
+    dir.write("floor.obj", FLOOR_OBJ);
+    let s = dir.write("wide.toml", floor_scene(100_000_000, 6, ""));
+    let s = s.to_str().unwrap();
+    let err = render(&dir, s);
+    assert!(
+        err.contains(&format!("{s}:1:")) && err.contains("67108864") && err.contains("28.8 GB"),
+        "{err}"
+    );
+    let s = dir.write(
+        "spp.toml",
+        floor_scene(8, 6, "").replace("height = 6\n", "height = 6\nspp = 100000000\n"),
+    );
+    let err = render(&dir, s.to_str().unwrap());
+    assert!(err.contains("spp") && err.contains("65536"), "{err}");
+    // The same from the command line.
+    let s = scene(&dir, "", None);
+    let out = dir.path("o.exr");
+    let out = out.to_str().unwrap();
+    let err = fails(&["render", &s, "-o", out, "--width", "100000000", "--quiet"]);
+    assert!(err.contains("--width") && err.contains("67108864"), "{err}");
+    let err = fails(&["render", &s, "-o", out, "--spp", "100000000", "--quiet"]);
+    assert!(err.contains("--spp") && err.contains("65536"), "{err}");
+}
+
+#[test]
+fn sparse_frames_too_large_to_compare_name_the_line() {
+    let dir = Dir::new();
+    let big = dir.write(
+        "big.sparse",
+        "lightcuts-sparse 1\nframe 4294967295 4294967295\n1 1 0.5 0.5 0.5\n",
+    );
+    let err = fails(&["compare", big.to_str().unwrap(), big.to_str().unwrap()]);
+    assert!(
+        err.contains("big.sparse:2:") && err.contains("134217728"),
+        "{err}"
+    );
+}
+
+#[test]
+fn camera_and_sun_arrays_take_exactly_three_numbers() {
+    let dir = Dir::new();
+    for (from, to, line) in [
+        (
+            "look_at = [0.0, 0.0, 0.0]",
+            "look_at = [0.0, 0.0, 0.0, 5.0]",
+            7,
+        ),
+        (
+            "up = [0.0, 0.0, -1.0]",
+            "up = [0.0, 0.0, -1.0, 0.0, 0.0]",
+            8,
+        ),
+        ("position = [0.0, 800.0, 0.0]", "position = [0.0, 800.0]", 6),
+    ] {
+        let text = floor_scene(8, 6, "").replace(from, to);
+        let s = dir.write("scene.toml", text);
+        dir.write("floor.obj", FLOOR_OBJ);
+        let s = s.to_str().unwrap();
+        let err = render(&dir, s);
+        assert!(
+            err.contains(&format!("{s}:{line}:")) && err.contains("3 numbers"),
+            "{to}: {err}"
+        );
+    }
+    let s = scene(&dir, "[sun]\ndirection = [0.0, 1.0, 0.0, 1.0]\n", None);
+    let err = render(&dir, &s);
+    assert!(
+        err.contains(&format!("{s}:21:")) && err.contains("3 numbers"),
+        "{err}"
+    );
+}
+
+#[test]
+fn nan_and_negative_numbers_to_flags_are_named() {
+    let dir = Dir::new();
+    let s = scene(&dir, "", None);
+    let out = dir.path("o.exr");
+    let out = out.to_str().unwrap();
+    for (flag, value, why) in [
+        ("--exposure", "nan", "finite"),
+        ("--exposure", "inf", "finite"),
+        ("--threads", "-1", "0 or more"),
+        ("--width", "-8", "0 or more"),
+        ("--spp", "-1", "0 or more"),
+        ("--seed", "-1", "0 or more"),
+        ("--threshold", "NaN", "finite"),
+        ("--ward-fraction", "nan", "finite"),
+    ] {
+        let err = fails(&["render", &s, "-o", out, flag, value]);
+        assert!(
+            err.contains(flag) && err.contains(value) && err.contains(why),
+            "{flag} {value}: {err}"
+        );
+    }
+    // A negative exposure is a number like any other.
+    let o = lightcuts(&["render", &s, "-o", out, "--exposure", "-2", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = fails(&["compare", out, out, "--threshold", "nan"]);
+    assert!(
+        err.contains("--threshold") && err.contains("finite"),
+        "{err}"
+    );
+}

@@ -26,7 +26,7 @@ fn written_lights(scene_toml: &Path) -> Lights {
     let count = |n: i64| u32::try_from(n).expect("count");
     let sun = file.sun.map(|s| s.into_inner());
     Lights {
-        area: file.area_lights.samples,
+        area: *file.area_lights.samples.get_ref(),
         sun: u32::from(sun.is_some()),
         sky: sun.map_or(0, |s| count(s.sky_lights.into_inner())),
         environment: file

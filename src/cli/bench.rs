@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::values::{finite_f64, whole};
 use crate::error::{Error, Result};
 use crate::image::check_writable;
 use crate::report::{BenchConfig, Setting, run_scene, write_json, write_markdown, write_plot};
@@ -15,26 +16,26 @@ pub struct BenchArgs {
     #[arg(required = true)]
     pub scenes: Vec<PathBuf>,
     /// Seeded pixels brute force renders as the reference.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, value_parser = whole::<usize>)]
     pub pixels: usize,
     /// Where report.md, report.json and one plot per scene go (created if missing).
     #[arg(long, default_value = "bench-out")]
     pub out: PathBuf,
     /// Full-frame runs per setting; the median is reported.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = whole::<usize>)]
     pub runs: usize,
     /// Rendering threads (default: one per core).
-    #[arg(long)]
+    #[arg(long, value_parser = whole::<usize>)]
     pub threads: Option<usize>,
     /// Frame width, overriding the scenes' (with --height).
-    #[arg(long, requires = "height")]
+    #[arg(long, requires = "height", value_parser = whole::<u32>)]
     pub width: Option<u32>,
     /// Frame height, overriding the scenes' (with --width).
-    #[arg(long, requires = "width")]
+    #[arg(long, requires = "width", value_parser = whole::<u32>)]
     pub height: Option<u32>,
     /// A setting whose full frame would take longer than this many seconds is timed on the
     /// reference pixels and scaled instead (marked in the report).
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, value_parser = finite_f64)]
     pub max_seconds: f64,
 }
 

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use super::values::finite_f64;
 use crate::error::{Error, Result};
 use crate::image::{
     Scale, check_writable, compare, read_exr, read_samples, relative_errors, write_false_color,
@@ -17,7 +18,7 @@ pub struct CompareArgs {
     /// The image to judge, covering every pixel of the reference.
     pub test: PathBuf,
     /// Relative error above which a pixel counts as over.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, value_parser = finite_f64)]
     pub threshold: f64,
     /// Print JSON instead of text.
     #[arg(long)]

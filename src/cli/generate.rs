@@ -21,7 +21,7 @@ pub struct GenerateArgs {
         long,
         value_name = "F",
         default_value_t = 1.0,
-        allow_negative_numbers = true
+        value_parser = super::values::finite_f64
     )]
     pub scale: f64,
 }

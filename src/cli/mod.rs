@@ -5,6 +5,7 @@ mod bench;
 mod compare;
 mod generate;
 mod render;
+mod values;
 
 use clap::{Parser, Subcommand};
 
@@ -28,15 +29,19 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Render a scene to EXR (or PNG), or a pixel subset to a sparse pixel file.
+    #[command(allow_negative_numbers = true)]
     Render(RenderArgs),
     /// Compare an image with a reference: relative RMSE, mean and max relative error, and the
     /// fraction of pixels over a threshold.
+    #[command(allow_negative_numbers = true)]
     Compare(CompareArgs),
     /// Time against error: each method and setting on each scene against brute force on
     /// seeded pixels; writes report.md, report.json and a plot per scene.
+    #[command(allow_negative_numbers = true)]
     Bench(BenchArgs),
     /// Write a benchmark scene (OBJ + MTL + scene.toml) after the Lightcuts paper's: kitchen,
     /// tableau or grand-central, at a scale of its triangle and light counts.
+    #[command(allow_negative_numbers = true)]
     Generate(GenerateArgs),
 }
 

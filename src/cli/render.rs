@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use clap::Args;
 
+use super::values::{finite_f32, whole};
 use crate::error::{Error, Result};
 use crate::image::{
     Marks, Scale, check_writable, write_exr, write_false_color_marked, write_png, write_sparse,
@@ -27,22 +28,22 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     pub method: Option<Method>,
     /// Image width; alone, the height follows the scene's aspect ratio.
-    #[arg(long)]
+    #[arg(long, value_parser = whole::<u32>)]
     pub width: Option<u32>,
     /// Image height; alone, the width follows the scene's aspect ratio.
-    #[arg(long)]
+    #[arg(long, value_parser = whole::<u32>)]
     pub height: Option<u32>,
     /// Eye rays per pixel, overriding `[film] spp`.
-    #[arg(long)]
+    #[arg(long, value_parser = whole::<u32>)]
     pub spp: Option<u32>,
     /// Rendering threads (default: one per core).
-    #[arg(long)]
+    #[arg(long, value_parser = whole::<usize>)]
     pub threads: Option<usize>,
     /// Seed, overriding `[render] seed`.
-    #[arg(long)]
+    #[arg(long, value_parser = whole::<u64>)]
     pub seed: Option<u64>,
     /// Render only N pixels drawn by the seed, written as a sparse pixel file.
-    #[arg(long, value_name = "N", conflicts_with = "crop")]
+    #[arg(long, value_name = "N", conflicts_with = "crop", value_parser = whole::<usize>)]
     pub pixels: Option<usize>,
     /// Render only the region x0 <= x < x1, y0 <= y < y1 (an EXR data window of the frame).
     #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop)]
@@ -54,24 +55,24 @@ pub struct RenderArgs {
     #[arg(long, value_name = "PREVIEW.png")]
     pub png: Option<PathBuf>,
     /// Exposure of PNG output, in stops.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = finite_f32)]
     pub exposure: f32,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
     /// Lightcuts error threshold, overriding `[render] threshold`.
-    #[arg(long)]
+    #[arg(long, value_parser = finite_f32)]
     pub threshold: Option<f32>,
     /// Lightcuts maximum cut size, overriding `[render] max_cut`.
-    #[arg(long)]
+    #[arg(long, value_parser = whole::<u32>)]
     pub max_cut: Option<u32>,
     /// Lights sampled per shading point by power, light-bvh and swz94, overriding
     /// `[render] samples`.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = whole::<u32>)]
     pub samples: Option<u32>,
     /// ward91: test visibility until the untested lights are at most this fraction of the
     /// unoccluded total, overriding `[render] ward_fraction`.
-    #[arg(long, value_name = "F")]
+    #[arg(long, value_name = "F", value_parser = finite_f32)]
     pub ward_fraction: Option<f32>,
     /// Write an extra picture: `cut-size=FILE.png` (false colour of each pixel's mean cut
     /// size, with its scale).
@@ -171,6 +172,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
 
     let mut scene = Scene::load(&args.scene)?;
     apply_size(&mut scene, args)?;
+    scene.check_resources()?;
     let load_seconds = start.elapsed().as_secs_f64();
     let method = args.method.unwrap_or(scene.method);
     let seed = args.seed.unwrap_or(scene.seed);
@@ -210,6 +212,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         baseline,
     };
     let output = render(&prepared, &options)?;
+    prepared.rays.check_queries()?;
 
     match &output.pixels {
         Pixels::Image(image) => {

@@ -64,19 +64,30 @@ impl Device {
     }
 
     /// Returns the pending device error, if any, as an `Error::Embree` naming `during`.
+    ///
+    /// Embree keeps its error code per thread, so a call from this thread only sees errors of
+    /// calls made on it; the callback's message, written from whichever thread failed, is
+    /// checked as well, so that errors of ray queries on rendering threads are seen here.
     pub(super) fn check(&self, during: &str) -> Result<()> {
         // SAFETY: `self.raw` is a live device.
         let code = unsafe { sys::rtcGetDeviceError(self.raw) };
-        if code == sys::RTC_ERROR_NONE {
-            return Ok(());
+        let message = self.last_error.lock().ok().and_then(|mut m| m.take());
+        match (code == sys::RTC_ERROR_NONE, message) {
+            (true, None) => Ok(()),
+            (_, Some(message)) => Err(Error::Embree(format!("{during}: {message}"))),
+            (false, None) => Err(Error::Embree(format!("{during}: code {code}"))),
         }
-        let message = self
-            .last_error
-            .lock()
-            .ok()
-            .and_then(|mut m| m.take())
-            .unwrap_or_else(|| format!("code {code}"));
-        Err(Error::Embree(format!("{during}: {message}")))
+    }
+}
+
+#[cfg(test)]
+impl Device {
+    /// Asks the device for a property that does not exist, which Embree reports as an error
+    /// (RTC_ERROR_INVALID_ARGUMENT) through the callback: a way for tests to raise a device
+    /// error on any thread.
+    pub(super) fn raise_error_for_test(&self) {
+        // SAFETY: a live device; Embree validates the property and reports an unknown one.
+        unsafe { sys::rtcGetDeviceProperty(self.raw, 0x7fff_ffff) };
     }
 }
 

@@ -97,6 +97,13 @@ impl Scene {
         Ok(scene)
     }
 
+    /// Whether Embree reported an error since the scene was committed: the query calls
+    /// return nothing, so errors raised during them (on any thread) are only seen here.
+    /// Cheap; call it once after the queries of a render, not per ray.
+    pub fn check_queries(&self) -> Result<()> {
+        self._device.check("ray queries")
+    }
+
     /// The closest hit of `ray` in `(0, inf)`, if any.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let mut rayhit = sys::RTCRayHit {
@@ -275,6 +282,20 @@ mod tests {
                 })
                 .is_none()
         );
+    }
+
+    #[test]
+    fn errors_raised_on_other_threads_are_reported_after_the_queries() {
+        let scene = unit_triangle();
+        assert!(scene.check_queries().is_ok());
+        // Raised on another thread: its thread-local error code is not this thread's.
+        std::thread::scope(|s| {
+            s.spawn(|| scene._device.raise_error_for_test());
+        });
+        let e = scene.check_queries().unwrap_err().to_string();
+        assert!(e.contains("ray queries"), "{e}");
+        // Reported once.
+        assert!(scene.check_queries().is_ok());
     }
 
     #[test]

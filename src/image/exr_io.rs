@@ -6,6 +6,7 @@ use exr::prelude::*;
 
 use super::Image;
 use crate::error::{Error, Result};
+use crate::limits::check_image_size;
 
 /// Writes `image` as 32-bit float RGB, its data window at (`x0`, `y0`) of a display window the
 /// size of the full frame (so a crop sits where it belongs). Blocks are written in increasing
@@ -39,8 +40,11 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<()> {
 }
 
 /// Reads the first RGB(A) layer of an EXR file (scanline or tiled, half or float; the largest
-/// mip level), alpha dropped.
+/// mip level), alpha dropped. The header's sizes are checked against
+/// [`MAX_IMAGE_PIXELS`](crate::limits::MAX_IMAGE_PIXELS) and the available memory before any
+/// pixel is allocated: a few hundred bytes can claim gigapixels.
 pub fn read_exr(path: &Path) -> Result<Image> {
+    check_exr_header(path)?;
     let read = exr::prelude::read_first_rgba_layer_from_file(
         path,
         |size, _| {
@@ -75,6 +79,24 @@ pub fn read_exr(path: &Path) -> Result<Image> {
         frame_width: display.size.width(),
         frame_height: display.size.height(),
     })
+}
+
+/// Refuses an EXR whose header claims more pixels (in any layer, or in its display window)
+/// than we are willing to allocate.
+fn check_exr_header(path: &Path) -> Result<()> {
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
+    for header in &meta.headers {
+        let display = header.shared_attributes.display_window.size;
+        for (what, size) in [
+            ("data window", header.layer_size),
+            ("display window", display),
+        ] {
+            check_image_size(size.width() as u64, size.height() as u64)
+                .map_err(|why| Error::file(path, format!("EXR {what}: {why}")))?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

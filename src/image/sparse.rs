@@ -47,7 +47,7 @@ pub fn read_sparse(path: &Path) -> Result<PixelSamples> {
             ));
         }
     }
-    let (frame_width, frame_height) = match lines.next() {
+    let (frame_line, (frame_width, frame_height)): (usize, (usize, usize)) = match lines.next() {
         Some((i, l)) => {
             let w: Vec<&str> = l.split_whitespace().collect();
             match (
@@ -55,12 +55,16 @@ pub fn read_sparse(path: &Path) -> Result<PixelSamples> {
                 w.get(1).and_then(|s| s.parse().ok()),
                 w.get(2).and_then(|s| s.parse().ok()),
             ) {
-                (["frame", _, _], Some(a), Some(b)) => (a, b),
+                (["frame", _, _], Some(a), Some(b)) => (i + 1, (a, b)),
                 _ => return Err(Error::at_line(path, i + 1, "expected 'frame WIDTH HEIGHT'")),
             }
         }
         None => return Err(Error::at_line(path, 2, "expected 'frame WIDTH HEIGHT'")),
     };
+    // Comparing allocates per pixel of the frame: a huge frame is refused here, not by the
+    // allocator.
+    crate::limits::check_image_size(frame_width as u64, frame_height as u64)
+        .map_err(|why| Error::at_line(path, frame_line, format!("frame: {why}")))?;
     let mut pixels = Vec::new();
     for (i, l) in lines {
         let bad = || Error::at_line(path, i + 1, "expected 'x y r g b'");

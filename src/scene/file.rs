@@ -62,18 +62,55 @@ fn one() -> Spanned<u32> {
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
     /// Eye position.
-    pub position: [f32; 3],
+    pub position: Triple,
     /// A point the camera looks at.
-    pub look_at: [f32; 3],
+    pub look_at: Triple,
     /// Up direction (default +y).
     #[serde(default = "y_up")]
-    pub up: [f32; 3],
+    pub up: Triple,
     /// Vertical field of view, degrees.
     pub fov_y_deg: f32,
 }
 
-fn y_up() -> [f32; 3] {
-    [0.0, 1.0, 0.0]
+fn y_up() -> Triple {
+    Triple([0.0, 1.0, 0.0])
+}
+
+/// Exactly three numbers. Serde reads a `[f32; 3]` field of a plain table as the first three
+/// elements of a longer array and ignores the rest (only the tagged sections, buffered by
+/// serde, check the length), so such fields take this instead.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triple(pub [f32; 3]);
+
+impl<'de> Deserialize<'de> for Triple {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Triple, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = Triple;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an array of 3 numbers")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Triple, A::Error> {
+                let mut values = [0.0f32; 3];
+                let mut n = 0;
+                while let Some(x) = seq.next_element::<f32>()? {
+                    if n < 3 {
+                        values[n] = x;
+                    }
+                    n += 1;
+                }
+                if n == 3 {
+                    Ok(Triple(values))
+                } else {
+                    Err(serde::de::Error::invalid_length(n, &self))
+                }
+            }
+        }
+        deserializer.deserialize_seq(Visitor)
+    }
 }
 
 /// `[[mesh]]`: an OBJ file.
@@ -175,11 +212,11 @@ pub enum LightSection {
 pub struct AreaLightsSection {
     /// Oriented point lights placed over all emissive triangles together; 0 turns them off.
     #[serde(default = "default_area_samples")]
-    pub samples: u32,
+    pub samples: Spanned<u32>,
 }
 
-fn default_area_samples() -> u32 {
-    4608
+fn default_area_samples() -> Spanned<u32> {
+    Spanned::new(0..0, 4608)
 }
 
 impl Default for AreaLightsSection {
@@ -224,7 +261,7 @@ fn default_environment_lights() -> Spanned<i64> {
 #[serde(deny_unknown_fields)]
 pub struct SunSection {
     /// Direction toward the sun (any length but 0), above the horizon (+y up).
-    pub direction: Spanned<[f32; 3]>,
+    pub direction: Spanned<Triple>,
     /// Atmospheric turbidity, 1.7 to 10.
     #[serde(default = "default_turbidity")]
     pub turbidity: Spanned<f32>,

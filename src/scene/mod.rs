@@ -19,11 +19,17 @@ pub use geometry::Geometry;
 pub use material::{Lobe, Material};
 pub use texture::Texture;
 
+use crate::color::luminance;
 use crate::cuts::CutSettings;
 use crate::error::{Error, Result};
 use crate::lights::{
     DirectionalLight, Environment, IndirectSettings, LatLong, LightSet, OmniLight, OrientedLight,
     Sky, TURBIDITY_RANGE,
+};
+use crate::limits::{
+    BYTES_PER_LIGHT, BYTES_PER_PIXEL, MAX_BOUNCES, MAX_COORDINATE, MAX_FILM_PIXELS,
+    MAX_INTENSITY_TIMES_DIAGONAL_SQUARED, MAX_LIGHTS, MAX_SPP, MAX_TOTAL_INTENSITY,
+    exceeds_available_memory, format_bytes,
 };
 use file::{LightSection, MaterialSection, spanned_error};
 
@@ -139,6 +145,7 @@ impl Scene {
         };
         let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
 
+        let film_span = file.film.span();
         let f = file.film.into_inner();
         for (key, value) in [("width", &f.width), ("height", &f.height), ("spp", &f.spp)] {
             if *value.get_ref() == 0 {
@@ -150,19 +157,31 @@ impl Scene {
             height: f.height.into_inner(),
             spp: f.spp.into_inner(),
         };
+        if let Some(why) = film.problem() {
+            return Err(at(film_span, format!("[film] {why}")));
+        }
 
         let camera_span = file.camera.span();
         let c = file.camera.into_inner();
         let view = View {
-            position: Vec3::from(c.position),
-            look_at: Vec3::from(c.look_at),
-            up: Vec3::from(c.up),
+            position: Vec3::from(c.position.0),
+            look_at: Vec3::from(c.look_at.0),
+            up: Vec3::from(c.up.0),
             fov_y_deg: c.fov_y_deg,
         };
         let finite = [c.position, c.look_at, c.up]
             .iter()
-            .flatten()
+            .flat_map(|t| t.0)
             .all(|x| x.is_finite());
+        for (key, value) in [
+            ("position", c.position),
+            ("look_at", c.look_at),
+            ("up", c.up),
+        ] {
+            if let Some(why) = beyond_coordinate_limit(&value.0) {
+                return Err(at(camera_span.clone(), format!("[camera] {key}: {why}")));
+            }
+        }
         if !finite
             || Camera::new(view.position, view.look_at, view.up, view.fov_y_deg, 1, 1).is_none()
         {
@@ -170,10 +189,14 @@ impl Scene {
         }
 
         let mut materials: Vec<Material> = Vec::new();
+        // Where each of `materials` was defined, for errors found once all are loaded.
+        let mut origins: Vec<MaterialOrigin> = Vec::new();
         let mut by_name: HashMap<String, usize> = HashMap::new();
+        let mut spans: HashMap<String, std::ops::Range<usize>> = HashMap::new();
         let mut defined: HashMap<String, Material> = HashMap::new();
         for m in &file.material {
             let material = material_from_section(m.get_ref()).map_err(|msg| at(m.span(), msg))?;
+            spans.insert(material.name.clone(), m.span());
             if defined.insert(material.name.clone(), material).is_some() {
                 return Err(at(
                     m.span(),
@@ -195,14 +218,23 @@ impl Scene {
                     Some(&i) => i,
                     None => {
                         let material = match defined.get(&m.name) {
-                            Some(d) => d.clone(),
-                            None => material_from_mtl(
-                                m,
-                                &obj.mtl_dir,
-                                &obj_path,
-                                &mut textures,
-                                &mut texture_paths,
-                            )?,
+                            Some(d) => {
+                                origins.push(MaterialOrigin::Scene(spans[&m.name].clone()));
+                                d.clone()
+                            }
+                            None => {
+                                origins.push(match obj.ke_lines.get(&m.name) {
+                                    Some((mtl, line)) => MaterialOrigin::Mtl(mtl.clone(), *line),
+                                    None => MaterialOrigin::Obj(obj_path.clone()),
+                                });
+                                material_from_mtl(
+                                    m,
+                                    &obj.mtl_dir,
+                                    &obj_path,
+                                    &mut textures,
+                                    &mut texture_paths,
+                                )?
+                            }
                         };
                         materials.push(material);
                         by_name.insert(m.name.clone(), materials.len() - 1);
@@ -215,6 +247,7 @@ impl Scene {
                 Some(name) => Some(match (by_name.get(name), defined.get(name)) {
                     (Some(&i), _) => i,
                     (None, Some(d)) => {
+                        origins.push(MaterialOrigin::Scene(spans[name].clone()));
                         materials.push(d.clone());
                         by_name.insert(name.clone(), materials.len() - 1);
                         materials.len() - 1
@@ -236,6 +269,7 @@ impl Scene {
                     (Some(i), _) => i,
                     (None, Some(s)) => slots[*s],
                     (None, None) => *by_name.entry("default".into()).or_insert_with(|| {
+                        origins.push(MaterialOrigin::Obj(obj_path.clone()));
                         materials.push(Material::diffuse("default", Vec3::splat(DEFAULT_ALBEDO)));
                         materials.len() - 1
                     }),
@@ -248,6 +282,18 @@ impl Scene {
         let mut lights = LightSet::default();
         for l in &file.light {
             let bad = |what: &str| at(l.span(), format!("[[light]] {what}"));
+            let vectors: Vec<(&str, &[f32; 3])> = match l.get_ref() {
+                LightSection::Point { position, .. } => vec![("position", position)],
+                LightSection::Oriented {
+                    position, normal, ..
+                } => vec![("position", position), ("normal", normal)],
+                LightSection::Directional { direction, .. } => vec![("direction", direction)],
+            };
+            for (key, value) in vectors {
+                if let Some(why) = beyond_coordinate_limit(value) {
+                    return Err(bad(&format!("{key}: {why}")));
+                }
+            }
             let rgb_ok = |c: &[f32; 3]| c.iter().all(|x| x.is_finite() && *x >= 0.0);
             let vec_ok =
                 |v: &[f32; 3]| v.iter().all(|x| x.is_finite()) && Vec3::from(*v).length() > 0.0;
@@ -332,6 +378,14 @@ impl Scene {
                 ))
             }
         };
+        // A count of lights, at most the limit of all lights together.
+        let lights_count = |value: &toml::Spanned<i64>, key: &str, min: u32| {
+            let v = whole(value, key, min)?;
+            match too_many_lights(key, v as u64) {
+                Some(why) => Err(at(value.span(), why)),
+                None => Ok(v),
+            }
+        };
         let finite = |value: &toml::Spanned<f32>, key: &str, min: f32| {
             let v = *value.get_ref();
             if v.is_finite() && v >= min {
@@ -360,7 +414,7 @@ impl Scene {
             None => None,
             Some(e) => {
                 let section = e.get_ref();
-                let lights = whole(&section.lights, "[environment] lights", 1)? as usize;
+                let lights = lights_count(&section.lights, "[environment] lights", 1)? as usize;
                 let scale = finite(&section.scale, "[environment] scale", 0.0)?;
                 let rotate = *section.rotate_y_deg.get_ref();
                 if !rotate.is_finite() {
@@ -381,7 +435,13 @@ impl Scene {
             None => (None, None),
             Some(s) => {
                 let section = s.get_ref();
-                let lights = whole(&section.sky_lights, "[sun] sky_lights", 1)? as usize;
+                let lights = lights_count(&section.sky_lights, "[sun] sky_lights", 1)? as usize;
+                if let Some(why) = beyond_coordinate_limit(&section.direction.get_ref().0) {
+                    return Err(at(
+                        section.direction.span(),
+                        format!("[sun] direction: {why}"),
+                    ));
+                }
                 let scale = finite(&section.intensity_scale, "[sun] intensity_scale", 0.0)?;
                 let turbidity = *section.turbidity.get_ref();
                 if !TURBIDITY_RANGE.contains(&turbidity) {
@@ -394,7 +454,7 @@ impl Scene {
                         ),
                     ));
                 }
-                let model = Sky::new(Vec3::from(*section.direction.get_ref()), turbidity)
+                let model = Sky::new(Vec3::from(section.direction.get_ref().0), turbidity)
                     .map_err(|msg| at(section.direction.span(), format!("[sun] {msg}")))?;
                 let map =
                     LatLong::from_fn(SKY_MAP_WIDTH, SKY_MAP_WIDTH / 2, SKY_MAP_SAMPLES, |d| {
@@ -418,15 +478,31 @@ impl Scene {
             None => IndirectSettings::OFF,
             Some(i) => {
                 let section = i.get_ref();
+                let max_bounces = whole(&section.max_bounces, "[indirect] max_bounces", 0)?;
+                if max_bounces > MAX_BOUNCES {
+                    return Err(at(
+                        section.max_bounces.span(),
+                        format!(
+                            "[indirect] max_bounces must be at most {MAX_BOUNCES}, found {max_bounces} \
+                             (after 100 diffuse bounces of albedo 0.8 a path carries 2e-10 of its light)"
+                        ),
+                    ));
+                }
                 IndirectSettings {
-                    vpls: whole(&section.vpls, "[indirect] vpls", 0)?,
-                    max_bounces: whole(&section.max_bounces, "[indirect] max_bounces", 0)?,
+                    vpls: lights_count(&section.vpls, "[indirect] vpls", 0)?,
+                    max_bounces,
                     clamp: finite(&section.clamp, "[indirect] clamp", 0.0)?,
                 }
             }
         };
 
-        Ok(Scene {
+        let area_samples = &file.area_lights.samples;
+        if let Some(why) = too_many_lights("[area_lights] samples", *area_samples.get_ref() as u64)
+        {
+            return Err(at(area_samples.span(), why));
+        }
+
+        let scene = Scene {
             path: path.to_path_buf(),
             film,
             view,
@@ -434,7 +510,7 @@ impl Scene {
             materials,
             textures,
             lights,
-            area_light_samples: file.area_lights.samples,
+            area_light_samples: *area_samples.get_ref(),
             method: file.render.method,
             seed: file.render.seed,
             cut,
@@ -443,7 +519,190 @@ impl Scene {
             sky,
             sun,
             indirect,
-        })
+        };
+        scene.check_intensity(&origins, &at)?;
+        scene.check_resources()?;
+        Ok(scene)
+    }
+
+    /// The point lights the render will make at most: `[[light]]`, the area-light samples
+    /// (if any triangle emits), the environment's, the sun and its sky, and the VPLs (a path
+    /// may overshoot the count by one path's bounces).
+    pub fn light_count(&self) -> u64 {
+        let emits = self.geometry.triangle_materials.iter().any(|&m| {
+            let m = &self.materials[m as usize];
+            m.emission.max_element() > 0.0
+        });
+        let area = if emits {
+            self.area_light_samples as u64
+        } else {
+            0
+        };
+        let maps = [&self.environment, &self.sky]
+            .into_iter()
+            .flatten()
+            .map(|e| e.lights as u64)
+            .sum::<u64>();
+        let vpls = if self.indirect.vpls > 0 {
+            self.indirect.vpls as u64 + self.indirect.max_bounces as u64
+        } else {
+            0
+        };
+        self.lights.len() as u64 + area + maps + self.sun.is_some() as u64 + vpls
+    }
+
+    /// Refuses a render (the film as it is now, after any command-line override) that is
+    /// over the limits of [`crate::limits`] or that would need more memory than the system
+    /// has available, naming the sizes and the memory.
+    pub fn check_resources(&self) -> Result<()> {
+        let film = &self.film;
+        if let Some(why) = film.problem() {
+            return Err(Error::Usage(format!(
+                "{}: [film] with --width, --height, --spp: {why}",
+                self.path.display()
+            )));
+        }
+        let lights = self.light_count();
+        if let Some(why) = too_many_lights("the lights of every source together", lights) {
+            return Err(Error::file(&self.path, why));
+        }
+        let pixels = film.width as u64 * film.height as u64;
+        let bytes = pixels * BYTES_PER_PIXEL + lights * BYTES_PER_LIGHT;
+        if let Some(why) = exceeds_available_memory(bytes) {
+            return Err(Error::file(
+                &self.path,
+                format!(
+                    "a render of {} x {} pixels with {lights} lights cannot start: {why}",
+                    film.width, film.height
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuses emitted intensities whose sums or light-tree metrics f32 cannot hold
+    /// ([`MAX_TOTAL_INTENSITY`], [`MAX_INTENSITY_TIMES_DIAGONAL_SQUARED`]), naming the
+    /// largest contributor. Summed in f64, where they cannot overflow.
+    fn check_intensity(
+        &self,
+        origins: &[MaterialOrigin],
+        at: &dyn Fn(std::ops::Range<usize>, String) -> Error,
+    ) -> Result<()> {
+        // Per material: luminance of the emitted radiance (its texture's brightest texel
+        // included) times the area of its triangles, W/sr.
+        let mut per_material = vec![0.0f64; self.materials.len()];
+        for (tri, &m) in self.geometry.triangle_materials.iter().enumerate() {
+            let material = &self.materials[m as usize];
+            if material.emission.max_element() <= 0.0 {
+                continue;
+            }
+            let radiance = match material.emission_texture {
+                Some(t) => material.emission * self.textures[t].max_value(),
+                None => material.emission,
+            };
+            // The area in f64: in f32 its squared cross product overflows for edges of 4e9.
+            let [a, b, c] = self.geometry.triangles[tri]
+                .map(|i| self.geometry.positions[i as usize].as_dvec3());
+            let area = 0.5 * (b - a).cross(c - a).length();
+            per_material[m as usize] += luminance(radiance) as f64 * area;
+        }
+        let point = |i: Vec3| luminance(i) as f64;
+        let finite_lights = self.lights.omni.iter().map(|l| point(l.intensity));
+        let finite_lights =
+            finite_lights.chain(self.lights.oriented.iter().map(|l| point(l.intensity)));
+        let total: f64 = per_material.iter().sum::<f64>() + finite_lights.sum::<f64>();
+
+        let mut bounds = self.geometry.bounds();
+        bounds = bounds.union(crate::math::Aabb::point(self.view.position));
+        for l in &self.lights.omni {
+            bounds = bounds.union(crate::math::Aabb::point(l.position));
+        }
+        for l in &self.lights.oriented {
+            bounds = bounds.union(crate::math::Aabb::point(l.position));
+        }
+        let diagonal_squared = bounds.diagonal_squared() as f64;
+
+        let problem = if total > MAX_TOTAL_INTENSITY {
+            Some(format!(
+                "the lights' total radiant intensity is {total:.3e} W/sr, more than the \
+                 {MAX_TOTAL_INTENSITY:e} single-precision sums over many lights can hold"
+            ))
+        } else if total * diagonal_squared > MAX_INTENSITY_TIMES_DIAGONAL_SQUARED {
+            Some(format!(
+                "the lights' total radiant intensity ({total:.3e} W/sr) times the scene's \
+                 squared diagonal ({diagonal_squared:.3e}) is {:.3e}, more than the \
+                 {MAX_INTENSITY_TIMES_DIAGONAL_SQUARED:e} the light trees' single-precision \
+                 size metric can hold",
+                total * diagonal_squared
+            ))
+        } else {
+            None
+        };
+        if let Some(problem) = problem {
+            let advice = "scale the emission or the scene's units down";
+            let (largest, m) = per_material
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (*v, i))
+                .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+            let light = self
+                .lights
+                .omni
+                .iter()
+                .map(|l| point(l.intensity))
+                .chain(self.lights.oriented.iter().map(|l| point(l.intensity)))
+                .fold(0.0f64, f64::max);
+            if largest >= light {
+                let material = &self.materials[m];
+                let what = format!(
+                    "{problem}; the most from material '{}' (emission {:?} over its faces' \
+                     area): {advice}",
+                    material.name,
+                    material.emission.to_array()
+                );
+                return Err(match &origins[m] {
+                    MaterialOrigin::Scene(span) => at(span.clone(), what),
+                    MaterialOrigin::Mtl(mtl, line) => {
+                        Error::at_line(mtl, *line, format!("Ke: {what}"))
+                    }
+                    MaterialOrigin::Obj(obj) => Error::file(obj, what),
+                });
+            }
+            return Err(Error::file(
+                &self.path,
+                format!("{problem}; the most from a [[light]] of intensity {light:.3e}: {advice}"),
+            ));
+        }
+
+        // Light at infinity: each directional light's irradiance, the maps' integrals.
+        let at_infinity = self
+            .lights
+            .directional
+            .iter()
+            .map(|l| point(l.intensity))
+            .chain(self.sun.iter().map(|l| point(l.intensity)))
+            .chain(
+                [&self.environment, &self.sky]
+                    .into_iter()
+                    .flatten()
+                    .map(|e| point(Vec3::from(e.map.integral().map(|c| c as f32)))),
+            )
+            .sum::<f64>();
+        // Written so that NaN fails too.
+        if matches!(
+            at_infinity.partial_cmp(&MAX_TOTAL_INTENSITY),
+            Some(std::cmp::Ordering::Greater) | None
+        ) {
+            return Err(Error::file(
+                &self.path,
+                format!(
+                    "the light from infinity ([[light]] directional, [environment], [sun]) \
+                     sums to an irradiance of {at_infinity:.3e} W/m^2, more than the \
+                     {MAX_TOTAL_INTENSITY:e} single-precision sums can hold: scale it down"
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Radiance arriving from unit world direction `dir` from beyond the scene: what camera
@@ -479,6 +738,55 @@ impl Scene {
         )
         .expect("view checked at load and film size at least 1")
     }
+}
+
+/// Where a material was defined: a `[[material]]` of the scene file, the `Ke` line of an MTL
+/// file, or an OBJ (its MTL material without `Ke`, or the default material).
+enum MaterialOrigin {
+    Scene(std::ops::Range<usize>),
+    Mtl(PathBuf, usize),
+    Obj(PathBuf),
+}
+
+impl Film {
+    /// What makes this film too large to render, if anything.
+    pub fn problem(&self) -> Option<String> {
+        let pixels = self.width as u64 * self.height as u64;
+        if pixels > MAX_FILM_PIXELS {
+            return Some(format!(
+                "{} x {} pixels is more than the {MAX_FILM_PIXELS} a render may have \
+                 (it would need about {})",
+                self.width,
+                self.height,
+                format_bytes(pixels as f64 * BYTES_PER_PIXEL as f64)
+            ));
+        }
+        if self.spp > MAX_SPP {
+            return Some(format!("spp must be at most {MAX_SPP}, found {}", self.spp));
+        }
+        None
+    }
+}
+
+/// Why a `count` of lights from `key` is over [`MAX_LIGHTS`], if it is.
+fn too_many_lights(key: &str, count: u64) -> Option<String> {
+    (count > MAX_LIGHTS).then(|| {
+        format!(
+            "{key}: {count} lights is more than the {MAX_LIGHTS} a render may have \
+             (they would need about {})",
+            format_bytes(count as f64 * BYTES_PER_LIGHT as f64)
+        )
+    })
+}
+
+/// Why a position or direction is beyond [`MAX_COORDINATE`], if it is.
+fn beyond_coordinate_limit(v: &[f32; 3]) -> Option<String> {
+    v.iter().find(|x| x.abs() > MAX_COORDINATE).map(|x| {
+        format!(
+            "{x:e} is beyond +-{MAX_COORDINATE:e}, the largest coordinate lightcuts takes \
+             (the ray tracer's range, with a margin)"
+        )
+    })
 }
 
 fn check_rgb(what: &str, c: [f32; 3], max: f32) -> std::result::Result<Vec3, String> {

@@ -2,11 +2,13 @@
 //! non-finite vertex, a face out of range or a missing MTL file is reported with its line
 //! (tobj's errors name no line).
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec2, Vec3};
 
 use crate::error::{Error, Result};
+use crate::limits::MAX_COORDINATE;
 
 /// Triangles of one OBJ file, with one vertex array shared by all its objects.
 #[derive(Debug)]
@@ -23,6 +25,9 @@ pub struct ObjMesh {
     pub materials: Vec<tobj::Material>,
     /// Directory that texture paths of the MTL file are relative to.
     pub mtl_dir: PathBuf,
+    /// For each material with a `Ke` line: the MTL file and the line, for errors about its
+    /// emission found later.
+    pub ke_lines: HashMap<String, (PathBuf, usize)>,
 }
 
 /// Reads `path` as OBJ (quads and polygons are triangulated).
@@ -31,6 +36,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
         .map_err(|e| Error::file(path, format!("cannot read OBJ file: {e}")))?;
     let mtllibs = check_obj_text(path, &text)?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let mut ke_lines = HashMap::new();
     for (line, name) in &mtllibs {
         let mtl = dir.join(name);
         let mtl_text = std::fs::read_to_string(&mtl).map_err(|e| {
@@ -40,7 +46,9 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
                 format!("mtllib {name}: cannot read {}: {e}", mtl.display()),
             )
         })?;
-        check_mtl_text(&mtl, &mtl_text)?;
+        for (material, line) in check_mtl_text(&mtl, &mtl_text)? {
+            ke_lines.insert(material, (mtl.clone(), line));
+        }
     }
     let options = tobj::LoadOptions {
         single_index: true,
@@ -68,6 +76,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
         triangle_materials: Vec::new(),
         materials,
         mtl_dir: dir,
+        ke_lines,
     };
     for model in &models {
         let m = &model.mesh;
@@ -112,7 +121,7 @@ fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
         let content = raw.split('#').next().unwrap_or("");
         let mut words = content.split_whitespace();
         let Some(key) = words.next() else { continue };
-        let numbers = |what: &str, min: usize, max: usize| -> Result<()> {
+        let numbers = |what: &str, min: usize, max: usize, limit: f32| -> Result<()> {
             let values: Vec<&str> = content.split_whitespace().skip(1).collect();
             if values.len() < min || values.len() > max {
                 return Err(Error::at_line(
@@ -135,20 +144,30 @@ fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
                         format!("{what}: '{v}' is not finite (NaN or infinite)"),
                     ));
                 }
+                if x.abs() > limit {
+                    return Err(Error::at_line(
+                        path,
+                        line,
+                        format!(
+                            "{what}: '{v}' is beyond +-{limit:e}, the largest coordinate \
+                             lightcuts takes (the ray tracer's range, with a margin)"
+                        ),
+                    ));
+                }
             }
             Ok(())
         };
         match key {
             "v" => {
-                numbers("vertex", 3, 7)?;
+                numbers("vertex", 3, 7, MAX_COORDINATE)?;
                 nv += 1;
             }
             "vt" => {
-                numbers("texture coordinate", 1, 3)?;
+                numbers("texture coordinate", 1, 3, f32::MAX)?;
                 nvt += 1;
             }
             "vn" => {
-                numbers("normal", 3, 3)?;
+                numbers("normal", 3, 3, f32::MAX)?;
                 nvn += 1;
             }
             "f" => {
@@ -200,24 +219,36 @@ fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
     Ok(mtllibs)
 }
 
-/// Checks the numeric statements of an MTL file (colours and scalars) line by line.
-fn check_mtl_text(path: &Path, text: &str) -> Result<()> {
+/// Checks the numeric statements of an MTL file (colours and scalars) line by line, before
+/// tobj reads it: tobj panics on a colour of fewer than three numbers and silently ignores
+/// numbers past the third. Returns each material's `Ke` line.
+fn check_mtl_text(path: &Path, text: &str) -> Result<Vec<(String, usize)>> {
+    let mut ke_lines = Vec::new();
+    let mut material = String::new();
     for (i, raw) in text.lines().enumerate() {
         let content = raw.split('#').next().unwrap_or("");
         let mut words = content.split_whitespace();
         let key = words.next().unwrap_or("");
+        match key {
+            // tobj's reading of the name: the rest of the line, trimmed.
+            "newmtl" => material = raw.trim().get(6..).unwrap_or("").trim().to_string(),
+            "Ke" => ke_lines.push((material.clone(), i + 1)),
+            _ => {}
+        }
         let (min, max) = match key {
-            "Ka" | "Kd" | "Ks" | "Ke" | "Tf" => (1, 3),
+            "Ka" | "Kd" | "Ks" | "Ke" => (3, 3),
+            "Tf" => (1, 3),
             "Ns" | "Ni" | "d" | "Tr" => (1, 1),
             _ => continue,
         };
         let values: Vec<&str> = words.collect();
         let bad = |why: String| Error::at_line(path, i + 1, format!("{key}: {why}"));
         if values.len() < min || values.len() > max {
-            return Err(bad(format!(
-                "needs {min} to {max} numbers, found {}",
-                values.len()
-            )));
+            return Err(bad(if min == max {
+                format!("needs {min} numbers (r g b), found {}", values.len())
+            } else {
+                format!("needs {min} to {max} numbers, found {}", values.len())
+            }));
         }
         for v in values {
             let x: f32 = v
@@ -228,7 +259,7 @@ fn check_mtl_text(path: &Path, text: &str) -> Result<()> {
             }
         }
     }
-    Ok(())
+    Ok(ke_lines)
 }
 
 #[cfg(test)]
@@ -259,6 +290,11 @@ mod tests {
             Some(4)
         );
         assert_eq!(line_of(check("v 0 0 0\nf 1 1\n").unwrap_err()), Some(2));
+        assert_eq!(
+            line_of(check("v 0 0 0\nv 2e15 0 0\n").unwrap_err()),
+            Some(2)
+        );
+        assert!(check("v 0 0 0\nv -1e15 0 0\n").is_ok());
         assert!(check("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 -1/1\n").is_ok());
         assert_eq!(
             check("mtllib a b.mtl\n").unwrap(),
@@ -279,5 +315,10 @@ mod tests {
             Some(3)
         );
         assert_eq!(line_of(mtl("Ns\n").unwrap_err()), Some(1));
+        // tobj would panic on these (it takes exactly three numbers for a colour).
+        for one_or_two in ["Kd 0.5", "Ke 17", "Kd 0.5 0.5", "Ks 1 1 1 1"] {
+            let e = mtl(&format!("newmtl a\n{one_or_two}\n")).unwrap_err();
+            assert_eq!(line_of(e), Some(2), "{one_or_two}");
+        }
     }
 }

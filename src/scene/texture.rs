@@ -65,6 +65,11 @@ impl Texture {
         }
     }
 
+    /// The largest texel value per channel (what bounds the texture's contribution).
+    pub fn max_value(&self) -> Vec3 {
+        self.texels.iter().fold(Vec3::ZERO, |m, &t| m.max(t))
+    }
+
     /// Columns and rows of texels.
     pub fn size(&self) -> (usize, usize) {
         (self.width, self.height)
@@ -103,6 +108,9 @@ fn load_png(path: &Path) -> Result<Texture> {
     decoder.set_transformations(png::Transformations::EXPAND);
     let bad = |e: png::DecodingError| Error::file(path, format!("malformed PNG: {e}"));
     let mut reader = decoder.read_info().map_err(bad)?;
+    let header = reader.info();
+    crate::limits::check_image_size(header.width as u64, header.height as u64)
+        .map_err(|why| Error::file(path, format!("PNG: {why}")))?;
     let size = reader
         .output_buffer_size()
         .ok_or_else(|| Error::file(path, "PNG too large"))?;
