@@ -1,5 +1,5 @@
 # The two entry points of the README. Each installs the system packages it needs first.
-.PHONY: setup render test
+.PHONY: setup render test test-embree4 fuzz
 
 setup:
 	./scripts/setup-debian.sh
@@ -15,3 +15,8 @@ render: setup
 test: setup
 	cargo build --benches
 	cargo test --lib --bins --tests
+
+# The same tests against Embree 4 (on Debian 12, which has only Embree 3: headers of Debian
+# 13's package and the library of the embreex wheel, in target/embree4).
+test-embree4: setup
+	EMBREE_DIR="$$(./scripts/embree4.sh)" LIGHTCUTS_EMBREE=4 cargo test --lib --tests

@@ -21,7 +21,7 @@ pub struct GenerateArgs {
         long,
         value_name = "F",
         default_value_t = 1.0,
-        value_parser = super::values::finite_f64
+        allow_negative_numbers = true
     )]
     pub scale: f64,
 }

@@ -28,3 +28,15 @@ mod sys {
 
 /// The Embree major version this build is linked against.
 pub const EMBREE_MAJOR: u32 = if cfg!(embree4) { 4 } else { 3 };
+
+#[cfg(test)]
+mod tests {
+    /// The CI's Embree 4 leg builds with `LIGHTCUTS_EMBREE=4`: this fails if the build
+    /// quietly fell back to another version.
+    #[test]
+    fn the_version_asked_for_is_the_version_built() {
+        if let Some(wanted) = option_env!("LIGHTCUTS_EMBREE") {
+            assert_eq!(wanted.parse::<u32>().ok(), Some(super::EMBREE_MAJOR));
+        }
+    }
+}
