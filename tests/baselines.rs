@@ -13,24 +13,24 @@ use lightcuts::image::{PixelSamples, compare};
 use lightcuts::render::{
     LightBvh, Prepared, RenderOptions, RenderOutput, Selection, ShadingPoint, locate, render,
 };
-use lightcuts::scene::{BaselineSettings, Method};
+use lightcuts::scene::{Method, Settings};
 
-/// Renders every pixel of `prepared` by `method` on two threads.
-fn run(prepared: &Prepared, method: Method, baseline: BaselineSettings, seed: u64) -> RenderOutput {
+/// Renders every pixel of `prepared` by `method` with `settings`' values on two threads.
+fn run(prepared: &Prepared, method: Method, settings: Settings, seed: u64) -> RenderOutput {
+    let settings = Settings { method, ..settings };
     let options = RenderOptions {
         seed,
         threads: 2,
-        baseline,
-        ..RenderOptions::new(method, Selection::Full)
+        ..RenderOptions::new(settings.resolve().expect("valid settings"), Selection::Full)
     };
     render(prepared, &options).expect("render")
 }
 
-fn samples(n: u32) -> BaselineSettings {
-    BaselineSettings {
-        samples: n,
-        ..BaselineSettings::default()
-    }
+/// The default settings but `n` samples.
+fn samples(n: u32) -> Settings {
+    let mut s = Settings::default();
+    s.samples.flag(Some(n as i64));
+    s
 }
 
 fn lum(c: [f32; 3]) -> f64 {
@@ -136,9 +136,10 @@ fn monte_carlo_methods_converge_to_brute_force() {
 fn ward91_with_fraction_zero_is_brute_force_and_with_a_tenth_close_to_it() {
     for prepared in [cornell(24, 18), room(32, 24, 3000)] {
         let brute = run(&prepared, Method::Brute, samples(1), 1);
-        let fraction = |f: f32| BaselineSettings {
-            ward_fraction: f,
-            ..BaselineSettings::default()
+        let fraction = |f: f32| {
+            let mut s = Settings::default();
+            s.ward_fraction.flag(Some(f));
+            s
         };
         let exact = run(&prepared, Method::Ward91, fraction(0.0), 1);
         let tenth = run(&prepared, Method::Ward91, fraction(0.1), 1);

@@ -28,6 +28,8 @@ fn bench_writes_the_table_the_json_and_a_plot() {
         "lightcuts 0.005",
         "lightcuts 0.02",
         "lightcuts 0.1",
+        "mdlc 0.002",
+        "mdlc 0.05",
         "power 1",
         "power 256",
         "light-bvh 64",
@@ -38,7 +40,7 @@ fn bench_writes_the_table_the_json_and_a_plot() {
         assert!(md.contains(&format!("| {label} |")), "{label}: {md}");
     }
     // Lightcuts at 0.02 against each baseline.
-    for method in ["power", "light-bvh", "ward91", "swz94"] {
+    for method in ["mdlc", "power", "light-bvh", "ward91", "swz94"] {
         assert!(md.contains(&format!("| {method} | ")), "{md}");
     }
     let json: serde_json::Value =
@@ -48,7 +50,7 @@ fn bench_writes_the_table_the_json_and_a_plot() {
     assert_eq!(scene["pixels"], 60);
     assert_eq!(scene["lights"], 4608);
     let rows = scene["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 27);
+    assert_eq!(rows.len(), 32);
     let rmse = |label: &str| {
         rows.iter()
             .find(|r| r["label"] == label)
@@ -58,9 +60,10 @@ fn bench_writes_the_table_the_json_and_a_plot() {
     };
     // Errors shrink with effort: a tighter threshold, more samples.
     assert!(rmse("lightcuts 0.005") <= rmse("lightcuts 0.1"));
+    assert!(rmse("mdlc 0.002") <= rmse("mdlc 0.05"));
     assert!(rmse("power 256") < rmse("power 1"));
     assert!(rmse("light-bvh 64") < rmse("light-bvh 1"));
-    assert_eq!(scene["lightcuts_002_versus"].as_array().unwrap().len(), 4);
+    assert_eq!(scene["lightcuts_002_versus"].as_array().unwrap().len(), 5);
     // Brute force's shadow rays: every light that can contribute, under 4,608 per eye ray.
     let brute = scene["brute_shadow_rays_per_eye_ray"].as_f64().unwrap();
     assert!(brute > 1000.0 && brute <= 4608.0, "{brute}");

@@ -10,7 +10,7 @@ use lightcuts::cuts::CutSettings;
 use lightcuts::generate::{NAMES, generate};
 use lightcuts::image::{PixelSamples, compare};
 use lightcuts::render::{Prepared, RenderOptions, Selection, render};
-use lightcuts::scene::{BaselineSettings, Method, Scene};
+use lightcuts::scene::{Method, Scene, Settings};
 
 /// A tiny version of `name` (a few hundred lights), rendered at 24 x 18.
 fn tiny(name: &str) -> Prepared {
@@ -29,14 +29,17 @@ fn pixels(
     cut: CutSettings,
     fraction: f32,
 ) -> PixelSamples {
+    let mut settings = Settings {
+        method,
+        ..Settings::default()
+    };
+    settings.threshold.flag(Some(cut.threshold));
+    settings.max_cut.flag(Some(cut.max_cut as i64));
+    settings.samples.flag(Some(samples as i64));
+    settings.ward_fraction.flag(Some(fraction));
     let options = RenderOptions {
         threads: 2,
-        cut,
-        baseline: BaselineSettings {
-            samples,
-            ward_fraction: fraction,
-        },
-        ..RenderOptions::new(method, Selection::Full)
+        ..RenderOptions::new(settings.resolve().unwrap(), Selection::Full)
     };
     render(p, &options).unwrap().pixels.into_samples()
 }

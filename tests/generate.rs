@@ -56,7 +56,7 @@ fn each_tiny_scene_loads_has_every_kind_of_light_it_promises_and_renders() {
             "{name}"
         );
         assert_eq!((scene.film.width, scene.film.height), (640, 480), "{name}");
-        assert_eq!(scene.method, Method::Lightcuts, "{name}");
+        assert_eq!(scene.settings.method, Method::Lightcuts, "{name}");
         let has = |f: fn(&Lobe) -> bool| scene.materials.iter().any(|m| f(&m.lobe));
         assert!(
             has(|l| matches!(l, Lobe::Phong { .. })),
@@ -98,7 +98,7 @@ fn each_tiny_scene_loads_has_every_kind_of_light_it_promises_and_renders() {
             prepared.indirect.vpls >= summary.lights.vpls as usize,
             "{name}"
         );
-        let cut = prepared.scene.cut;
+        let cut = prepared.scene.settings.resolve().unwrap().cut().unwrap();
         let output = common::run(&prepared, Method::Lightcuts, Selection::Full, cut);
         let Pixels::Image(image) = output.pixels else {
             panic!("{name}: a full render gives an image")

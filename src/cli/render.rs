@@ -1,5 +1,6 @@
 //! `lightcuts render SCENE -o OUT`.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -11,9 +12,10 @@ use crate::image::{
     Marks, Scale, check_writable, write_exr, write_false_color_marked, write_png, write_sparse,
 };
 use crate::render::{
-    IndirectReport, Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection, render,
+    IndirectReport, Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection,
+    render_observed,
 };
-use crate::scene::{Method, Scene};
+use crate::scene::{Film, Method, Scene};
 
 /// Arguments of `lightcuts render`.
 #[derive(Debug, Args)]
@@ -24,8 +26,9 @@ pub struct RenderArgs {
     /// file (any name but .exr/.png).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Integrator, overriding `[render] method`.
-    #[arg(long, value_enum)]
+    /// Integrator, overriding `[render] method`: brute, lightcuts, mdlc, power, light-bvh,
+    /// ward91 or swz94.
+    #[arg(long, value_parser = Method::from_name)]
     pub method: Option<Method>,
     /// Image width; alone, the height follows the scene's aspect ratio.
     #[arg(long, value_parser = whole::<u32>)]
@@ -150,31 +153,19 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if args.threads == Some(0) {
         return Err(Error::Usage("--threads must be at least 1".into()));
     }
-    if args.threshold.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
-        return Err(Error::Usage(
-            "--threshold must be a finite number >= 0".into(),
-        ));
-    }
-    if args.max_cut == Some(0) {
-        return Err(Error::Usage("--max-cut must be at least 1".into()));
-    }
-    if args.samples == Some(0) {
-        return Err(Error::Usage("--samples must be at least 1".into()));
-    }
-    if args
-        .ward_fraction
-        .is_some_and(|f| !(0.0..=1.0).contains(&f))
-    {
-        return Err(Error::Usage(
-            "--ward-fraction must be a number in [0, 1]".into(),
-        ));
-    }
-
     let mut scene = Scene::load(&args.scene)?;
     apply_size(&mut scene, args)?;
     scene.check_resources()?;
     let load_seconds = start.elapsed().as_secs_f64();
-    let method = args.method.unwrap_or(scene.method);
+    // The scene's settings with the flags over them, checked once, here.
+    let mut settings = scene.settings.clone();
+    settings.method = args.method.unwrap_or(settings.method);
+    settings.threshold.flag(args.threshold);
+    settings.max_cut.flag(args.max_cut.map(i64::from));
+    settings.samples.flag(args.samples.map(i64::from));
+    settings.ward_fraction.flag(args.ward_fraction);
+    let integrator = settings.resolve()?;
+    let method = integrator.method();
     let seed = args.seed.unwrap_or(scene.seed);
     scene.seed = seed;
     let selection = match (args.pixels, args.crop) {
@@ -196,22 +187,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if matches!(method, Method::Power | Method::Swz94) {
         prepared.power();
     }
-    let mut cut = prepared.scene.cut;
-    cut.threshold = args.threshold.unwrap_or(cut.threshold);
-    cut.max_cut = args.max_cut.unwrap_or(cut.max_cut);
-    let mut baseline = prepared.scene.baseline;
-    baseline.samples = args.samples.unwrap_or(baseline.samples);
-    baseline.ward_fraction = args.ward_fraction.unwrap_or(baseline.ward_fraction);
     let options = RenderOptions {
-        method,
+        integrator,
         seed,
         threads,
         selection,
-        progress: !args.quiet,
-        cut,
-        baseline,
     };
-    let output = render(&prepared, &options)?;
+    let bar = progress_bar(!args.quiet, prepared.scene.film, selection, seed)?;
+    let output = render_observed(&prepared, &options, &|n| bar.inc(n))?;
+    bar.finish_and_clear();
     prepared.rays.check_queries()?;
 
     match &output.pixels {
@@ -266,10 +250,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         },
         threads: output.threads,
         seed,
-        threshold: cut.threshold,
-        max_cut: cut.max_cut,
-        samples: baseline.samples,
-        ward_fraction: baseline.ward_fraction,
+        // Checked by `resolve` above.
+        threshold: settings.threshold.value,
+        max_cut: settings.max_cut.value as u32,
+        samples: settings.samples.value as u32,
+        ward_fraction: settings.ward_fraction.value,
         embree: crate::embree::EMBREE_MAJOR,
         triangles: prepared.scene.geometry.triangles.len(),
         lights: prepared.lights.counts(),
@@ -318,6 +303,27 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A progress bar on stderr over the selected pixels, hidden unless `wanted` and stderr is
+/// a terminal.
+fn progress_bar(
+    wanted: bool,
+    film: Film,
+    selection: Selection,
+    seed: u64,
+) -> Result<indicatif::ProgressBar> {
+    if !wanted || !std::io::stderr().is_terminal() {
+        return Ok(indicatif::ProgressBar::hidden());
+    }
+    let total = selection.pixels(film.width, film.height, seed)?.len();
+    let bar = indicatif::ProgressBar::new(total as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {percent:>3}% {pos}/{len} px, {elapsed} elapsed, ETA {eta}",
+    ) {
+        bar.set_style(style);
+    }
+    Ok(bar)
 }
 
 /// `--width`, `--height` and `--spp` over the scene's `[film]`.

@@ -17,7 +17,6 @@ mod stats;
 mod swz94;
 mod ward91;
 
-use std::io::IsTerminal;
 use std::time::Instant;
 
 use glam::Vec3;
@@ -38,11 +37,10 @@ pub use stats::{Counters, IndirectReport, RenderStats, Seconds};
 pub use swz94::Swz94;
 pub use ward91::Ward91;
 
-use crate::cuts::CutSettings;
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelSamples};
 use crate::sampling::{Rng, Stream};
-use crate::scene::{BaselineSettings, Camera, Method};
+use crate::scene::{Camera, MethodSettings};
 
 /// Which pixels to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -67,34 +65,25 @@ pub enum Selection {
 /// How to render.
 #[derive(Clone, Copy, Debug)]
 pub struct RenderOptions {
-    /// The integrator.
-    pub method: Method,
+    /// The integrator and its settings.
+    pub integrator: MethodSettings,
     /// The seed.
     pub seed: u64,
     /// Rendering threads; 0 for one per core.
     pub threads: usize,
     /// The pixels.
     pub selection: Selection,
-    /// Show a progress bar on stderr (only when it is a terminal).
-    pub progress: bool,
-    /// Lightcuts' threshold and maximum cut.
-    pub cut: CutSettings,
-    /// The baselines' samples and Ward's fraction.
-    pub baseline: BaselineSettings,
 }
 
 impl RenderOptions {
-    /// `method` on `selection` with seed 1, one thread per core, no progress bar and the
-    /// default cut and baseline settings.
-    pub fn new(method: Method, selection: Selection) -> RenderOptions {
+    /// `integrator` (a method alone: with its default settings) on `selection` with seed 1
+    /// and one thread per core.
+    pub fn new(integrator: impl Into<MethodSettings>, selection: Selection) -> RenderOptions {
         RenderOptions {
-            method,
+            integrator: integrator.into(),
             seed: 1,
             threads: 0,
             selection,
-            progress: false,
-            cut: CutSettings::default(),
-            baseline: BaselineSettings::default(),
         }
     }
 }
@@ -188,16 +177,16 @@ impl Selection {
 
 /// Renders the selected pixels of `prepared` with `options`.
 pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutput> {
-    let baseline = options.baseline;
-    if baseline.samples == 0 {
-        return Err(Error::Usage("samples must be at least 1".into()));
-    }
-    if !(0.0..=1.0).contains(&baseline.ward_fraction) {
-        return Err(Error::Usage(format!(
-            "the ward91 fraction must be in [0, 1], found {}",
-            baseline.ward_fraction
-        )));
-    }
+    render_observed(prepared, options, &|_| {})
+}
+
+/// [`render`], calling `progress(pixels)` as each chunk of `pixels` pixels is done (from the
+/// rendering threads, in no particular order).
+pub fn render_observed(
+    prepared: &Prepared,
+    options: &RenderOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<RenderOutput> {
     let film = prepared.scene.film;
     let pixels = options
         .selection
@@ -208,7 +197,6 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
         .map_err(|e| Error::Internal(format!("cannot start threads: {e}")))?;
     let camera = prepared.scene.camera();
     let integrator = integrator(prepared, options);
-    let bar = progress_bar(options.progress, pixels.len());
 
     let start = Instant::now();
     let chunks: Vec<(Vec<PixelValue>, Counters)> = pool.install(|| {
@@ -231,13 +219,12 @@ pub fn render(prepared: &Prepared, options: &RenderOptions) -> Result<RenderOutp
                         )
                     })
                     .collect();
-                bar.inc(chunk.len() as u64);
+                progress(chunk.len() as u64);
                 (values, counters)
             })
             .collect()
     });
     let seconds = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
 
     let mut counters = Counters::default();
     let mut values = Vec::with_capacity(pixels.len());
@@ -288,51 +275,51 @@ fn integrator<'a>(
     prepared: &'a Prepared,
     options: &RenderOptions,
 ) -> Box<dyn PixelIntegrator + 'a> {
-    let baseline = options.baseline;
-    match options.method {
-        Method::Brute => Box::new(PerPoint(Brute {
+    let seed = options.seed;
+    match options.integrator {
+        MethodSettings::Brute => Box::new(PerPoint(Brute {
             lights: &prepared.lights,
             rays: &prepared.rays,
         })),
-        Method::Lightcuts => Box::new(PerPoint(Lightcuts {
+        MethodSettings::Lightcuts(settings) => Box::new(PerPoint(Lightcuts {
             lights: &prepared.lights,
             trees: prepared.trees(),
             rays: &prepared.rays,
-            settings: options.cut,
+            settings,
         })),
-        Method::Mdlc => Box::new(Mdlc {
+        MethodSettings::Mdlc(settings) => Box::new(Mdlc {
             lights: &prepared.lights,
             trees: prepared.trees(),
             rays: &prepared.rays,
-            settings: options.cut,
-            seed: options.seed,
+            settings,
+            seed,
         }),
-        Method::Power => Box::new(PerPoint(Power {
+        MethodSettings::Power { samples } => Box::new(PerPoint(Power {
             lights: &prepared.lights,
             power: prepared.power(),
             rays: &prepared.rays,
-            samples: baseline.samples,
-            seed: options.seed,
+            samples,
+            seed,
         })),
-        Method::LightBvh => Box::new(PerPoint(LightBvh {
+        MethodSettings::LightBvh { samples } => Box::new(PerPoint(LightBvh {
             lights: &prepared.lights,
             trees: prepared.trees(),
             rays: &prepared.rays,
-            samples: baseline.samples,
-            seed: options.seed,
+            samples,
+            seed,
         })),
-        Method::Ward91 => Box::new(PerPoint(Ward91 {
+        MethodSettings::Ward91 { fraction } => Box::new(PerPoint(Ward91 {
             lights: &prepared.lights,
             rays: &prepared.rays,
-            fraction: baseline.ward_fraction,
+            fraction,
         })),
-        Method::Swz94 => Box::new(PerPoint(Swz94::new(
+        MethodSettings::Swz94 { samples } => Box::new(PerPoint(Swz94::new(
             &prepared.scene,
             &prepared.lights,
             prepared.power(),
             &prepared.rays,
-            baseline.samples,
-            options.seed,
+            samples,
+            seed,
         ))),
     }
 }
@@ -390,17 +377,4 @@ fn pixel<'a>(
         cut,
         counters.at_max_cut > before.at_max_cut,
     )
-}
-
-fn progress_bar(wanted: bool, total: usize) -> indicatif::ProgressBar {
-    if !wanted || !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(total as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{bar:40} {percent:>3}% {pos}/{len} px, {elapsed} elapsed, ETA {eta}",
-    ) {
-        bar.set_style(style);
-    }
-    bar
 }

@@ -21,11 +21,10 @@ use serde::Serialize;
 pub use output::{write_json, write_markdown};
 pub use plot::write_plot;
 
-use crate::cuts::CutSettings;
 use crate::error::Result;
 use crate::image::{PixelSamples, compare};
 use crate::render::{Pixels, Prepared, RenderOptions, RenderOutput, Selection, render};
-use crate::scene::{BaselineSettings, Method, Scene};
+use crate::scene::{Method, Scene, Settings};
 
 /// One method with its parameter: the threshold of lightcuts and mdlc, the samples per eye ray of
 /// power, light-bvh and swz94, the untested fraction of ward91; none for brute force.
@@ -75,22 +74,27 @@ impl Setting {
     }
 
     fn options(&self, seed: u64, threads: usize, selection: Selection) -> RenderOptions {
-        let mut cut = CutSettings::default();
-        let mut baseline = BaselineSettings::default();
+        let mut settings = Settings {
+            method: self.method,
+            ..Settings::default()
+        };
         if let Some(v) = self.value {
             match self.method {
-                Method::Lightcuts | Method::Mdlc => cut.threshold = v as f32,
-                Method::Power | Method::LightBvh | Method::Swz94 => baseline.samples = v as u32,
-                Method::Ward91 => baseline.ward_fraction = v as f32,
+                Method::Lightcuts | Method::Mdlc => settings.threshold.flag(Some(v as f32)),
+                Method::Power | Method::LightBvh | Method::Swz94 => {
+                    settings.samples.flag(Some(v as i64))
+                }
+                Method::Ward91 => settings.ward_fraction.flag(Some(v as f32)),
                 Method::Brute => {}
             }
         }
+        let integrator = settings
+            .resolve()
+            .expect("the report's settings are in range");
         RenderOptions {
             seed,
             threads,
-            cut,
-            baseline,
-            ..RenderOptions::new(self.method, selection)
+            ..RenderOptions::new(integrator, selection)
         }
     }
 }

@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::settings::{Method, Origin};
 use crate::error::{Error, Result};
 
 /// A parsed scene file.
@@ -329,7 +330,7 @@ pub struct RenderSection {
     pub threshold: Spanned<f32>,
     /// Lightcuts: the largest cut.
     #[serde(default = "default_max_cut")]
-    pub max_cut: Spanned<u32>,
+    pub max_cut: Spanned<i64>,
     /// The Monte Carlo methods: lights sampled per shading point.
     #[serde(default = "default_samples")]
     pub samples: Spanned<i64>,
@@ -343,7 +344,7 @@ fn default_threshold() -> Spanned<f32> {
     Spanned::new(0..0, 0.02)
 }
 
-fn default_max_cut() -> Spanned<u32> {
+fn default_max_cut() -> Spanned<i64> {
     Spanned::new(0..0, 1000)
 }
 
@@ -372,63 +373,6 @@ impl Default for RenderSection {
     }
 }
 
-/// The integrators: the exact reference, Lightcuts, and the methods it is compared against.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, clap::ValueEnum)]
-pub enum Method {
-    /// Exact: every light, one shadow ray each.
-    #[default]
-    #[serde(rename = "brute")]
-    #[value(name = "brute")]
-    Brute,
-    /// Lightcuts: a cut through the light trees per shading point.
-    #[serde(rename = "lightcuts")]
-    #[value(name = "lightcuts")]
-    Lightcuts,
-    /// Multidimensional lightcuts: one cut per pixel through the product of its gather points
-    /// and the light trees.
-    #[serde(rename = "mdlc")]
-    #[value(name = "mdlc")]
-    Mdlc,
-    /// Monte Carlo: lights drawn in proportion to their power.
-    #[serde(rename = "power")]
-    #[value(name = "power")]
-    Power,
-    /// Monte Carlo: stochastic descents of the light trees by importance (Conty Estevez and
-    /// Kulla 2018).
-    #[serde(rename = "light-bvh")]
-    #[value(name = "light-bvh")]
-    LightBvh,
-    /// Ward's adaptive shadow testing (1991).
-    #[serde(rename = "ward91")]
-    #[value(name = "ward91")]
-    Ward91,
-    /// Shirley, Wang and Zimmerman (1994): important lights per region, the rest sampled.
-    #[serde(rename = "swz94")]
-    #[value(name = "swz94")]
-    Swz94,
-}
-
-impl Method {
-    /// The name used in scene files, the CLI and the stats.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Brute => "brute",
-            Method::Lightcuts => "lightcuts",
-            Method::Mdlc => "mdlc",
-            Method::Power => "power",
-            Method::LightBvh => "light-bvh",
-            Method::Ward91 => "ward91",
-            Method::Swz94 => "swz94",
-        }
-    }
-
-    /// Whether the method needs the light trees (built before rendering, so that their time
-    /// is not counted as render time).
-    pub fn uses_trees(self) -> bool {
-        matches!(self, Method::Lightcuts | Method::Mdlc | Method::LightBvh)
-    }
-}
-
 impl SceneFile {
     /// Parses scene text; errors name `path` and the line and column.
     pub fn parse(path: &Path, text: &str) -> Result<SceneFile> {
@@ -444,14 +388,34 @@ impl SceneFile {
 
 /// An error at the start of byte range `span` of `text`.
 pub fn spanned_error(path: &Path, text: &str, span: Range<usize>, message: String) -> Error {
-    let start = span.start.min(text.len());
-    let before = &text[..start];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    let (line, column) = line_and_column(text, span);
     Error::Input {
         path: path.to_path_buf(),
         line: Some(line),
         column: Some(column),
         message,
+    }
+}
+
+/// Line and column (from 1) of the start of `span` in `text`.
+fn line_and_column(text: &str, span: Range<usize>) -> (usize, usize) {
+    let start = span.start.min(text.len());
+    let before = &text[..start];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Where a value of the scene file at `span` was written; a default (the empty span the
+/// defaults carry) has no place in the file.
+pub fn origin_of(path: &Path, text: &str, span: Range<usize>) -> Origin {
+    if span.is_empty() {
+        return Origin::Default;
+    }
+    let (line, column) = line_and_column(text, span);
+    Origin::Scene {
+        path: path.to_path_buf(),
+        line,
+        column,
     }
 }

@@ -6,6 +6,7 @@ mod file;
 mod geometry;
 mod material;
 mod obj;
+mod settings;
 mod texture;
 
 use std::collections::HashMap;
@@ -14,13 +15,15 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 pub use camera::{Camera, Lens};
-pub use file::{Method, SceneFile};
+pub use file::SceneFile;
 pub use geometry::Geometry;
 pub use material::{Lobe, Material};
+pub use settings::{
+    DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, Method, MethodSettings, Origin, Settings,
+};
 pub use texture::Texture;
 
 use crate::color::luminance;
-use crate::cuts::CutSettings;
 use crate::error::{Error, Result};
 use crate::lights::{
     DirectionalLight, Environment, IndirectSettings, LatLong, LightSet, OmniLight, OrientedLight,
@@ -31,7 +34,7 @@ use crate::limits::{
     MAX_INTENSITY_TIMES_DIAGONAL_SQUARED, MAX_LIGHTS, MAX_SPP, MAX_TOTAL_INTENSITY,
     exceeds_available_memory, format_bytes,
 };
-use file::{LightSection, MaterialSection, spanned_error};
+use file::{LightSection, MaterialSection, origin_of, spanned_error};
 
 /// The image to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,27 +45,6 @@ pub struct Film {
     pub height: u32,
     /// Eye rays per pixel.
     pub spp: u32,
-}
-
-/// The knobs of the baseline methods (`[render] samples` and `ward_fraction`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BaselineSettings {
-    /// Lights sampled per shading point by the Monte Carlo methods (`power`, `light-bvh`, and
-    /// the draws among `swz94`'s unimportant lights); also `swz94`'s importance threshold, a
-    /// share of 1 / samples. At least 1.
-    pub samples: u32,
-    /// `ward91`: visibility is tested for the largest unoccluded contributions until the
-    /// untested ones sum to at most this fraction of the unoccluded total; in [0, 1].
-    pub ward_fraction: f32,
-}
-
-impl Default for BaselineSettings {
-    fn default() -> Self {
-        BaselineSettings {
-            samples: 16,
-            ward_fraction: 0.1,
-        }
-    }
 }
 
 /// Where the camera is, independent of the image size.
@@ -100,14 +82,11 @@ pub struct Scene {
     pub lights: LightSet,
     /// `[area_lights] samples`.
     pub area_light_samples: u32,
-    /// `[render] method`.
-    pub method: Method,
     /// `[render] seed`.
     pub seed: u64,
-    /// `[render] threshold` and `max_cut`.
-    pub cut: CutSettings,
-    /// `[render] samples` and `ward_fraction`.
-    pub baseline: BaselineSettings,
+    /// `[render] method`, `threshold`, `max_cut`, `samples` and `ward_fraction`, as written
+    /// (checked when the command line's flags have been laid over them).
+    pub settings: Settings,
     /// `[environment]`: the map and how many lights it becomes.
     pub environment: Option<EnvironmentLight>,
     /// `[sun]`: the sky, as a map like the environment's.
@@ -366,24 +345,6 @@ impl Scene {
             }
         }
 
-        let (threshold, max_cut) = (&file.render.threshold, &file.render.max_cut);
-        if !(threshold.get_ref().is_finite() && *threshold.get_ref() >= 0.0) {
-            return Err(at(
-                threshold.span(),
-                "[render] threshold must be a finite number >= 0".into(),
-            ));
-        }
-        if *max_cut.get_ref() == 0 {
-            return Err(at(
-                max_cut.span(),
-                "[render] max_cut must be at least 1".into(),
-            ));
-        }
-        let cut = CutSettings {
-            threshold: *threshold.get_ref(),
-            max_cut: *max_cut.get_ref(),
-        };
-
         let whole = |value: &toml::Spanned<i64>, key: &str, min: u32| {
             let v = *value.get_ref();
             if (min as i64..=u32::MAX as i64).contains(&v) {
@@ -415,16 +376,26 @@ impl Scene {
             }
         };
 
-        let ward_fraction = finite(&file.render.ward_fraction, "[render] ward_fraction", 0.0)?;
-        if ward_fraction > 1.0 {
-            return Err(at(
-                file.render.ward_fraction.span(),
-                format!("[render] ward_fraction must be at most 1, found {ward_fraction}"),
-            ));
-        }
-        let baseline = BaselineSettings {
-            samples: whole(&file.render.samples, "[render] samples", 1)?,
-            ward_fraction,
+        let r = &file.render;
+        let origin = |span: std::ops::Range<usize>| origin_of(path, &text, span);
+        let settings = Settings {
+            method: r.method,
+            threshold: Given {
+                value: *r.threshold.get_ref(),
+                origin: origin(r.threshold.span()),
+            },
+            max_cut: Given {
+                value: *r.max_cut.get_ref(),
+                origin: origin(r.max_cut.span()),
+            },
+            samples: Given {
+                value: *r.samples.get_ref(),
+                origin: origin(r.samples.span()),
+            },
+            ward_fraction: Given {
+                value: *r.ward_fraction.get_ref(),
+                origin: origin(r.ward_fraction.span()),
+            },
         };
 
         let environment = match &file.environment {
@@ -528,10 +499,8 @@ impl Scene {
             textures,
             lights,
             area_light_samples: *area_samples.get_ref(),
-            method: file.render.method,
             seed: file.render.seed,
-            cut,
-            baseline,
+            settings,
             environment,
             sky,
             sun,

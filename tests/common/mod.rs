@@ -218,17 +218,18 @@ pub fn room(width: u32, height: u32, lights: usize) -> lightcuts::render::Prepar
     lightcuts::render::Prepared::new(scene, 2).expect("room prepares")
 }
 
-/// Renders `selection` of `prepared` by `method` with seed 1 on two threads.
+/// Renders `selection` of `prepared` by `method` (its default settings, but `cut` for
+/// lightcuts and mdlc) with seed 1 on two threads.
 pub fn run(
     prepared: &lightcuts::render::Prepared,
     method: lightcuts::scene::Method,
     selection: lightcuts::render::Selection,
     cut: lightcuts::cuts::CutSettings,
 ) -> lightcuts::render::RenderOutput {
+    let integrator = lightcuts::scene::MethodSettings::defaults(method).with_cut(cut);
     let options = lightcuts::render::RenderOptions {
         threads: 2,
-        cut,
-        ..lightcuts::render::RenderOptions::new(method, selection)
+        ..lightcuts::render::RenderOptions::new(integrator, selection)
     };
     lightcuts::render::render(prepared, &options).expect("render")
 }
