@@ -33,6 +33,9 @@ pub struct BenchArgs {
     /// Frame height, overriding the scenes' (with --width).
     #[arg(long, requires = "width", value_parser = whole::<u32>)]
     pub height: Option<u32>,
+    /// Eye rays per pixel, overriding the scenes' `[film] spp` (the gather points of mdlc).
+    #[arg(long, value_parser = whole::<u32>)]
+    pub spp: Option<u32>,
     /// A setting whose full frame would take longer than this many seconds is timed on the
     /// reference pixels and scaled instead (marked in the report).
     #[arg(long, default_value_t = 120.0, value_parser = finite_f64)]
@@ -46,9 +49,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             "--pixels, --runs and --threads must be at least 1".into(),
         ));
     }
-    if args.width == Some(0) || args.height == Some(0) {
+    if args.width == Some(0) || args.height == Some(0) || args.spp == Some(0) {
         return Err(Error::Usage(
-            "--width and --height must be at least 1".into(),
+            "--width, --height and --spp must be at least 1".into(),
         ));
     }
     if args.max_seconds.is_nan() || args.max_seconds <= 0.0 {
@@ -65,6 +68,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         runs: args.runs,
         threads: args.threads.unwrap_or(0),
         size: args.width.zip(args.height),
+        spp: args.spp,
         max_seconds: args.max_seconds,
         settings: Setting::defaults(),
     };

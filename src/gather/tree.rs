@@ -1,17 +1,25 @@
 //! The gather trees of one pixel (Walter et al. 2006, section 4.1): the gather points of each
-//! material in a binary tree, built with the light trees' greedy builder under the same size
-//! metric (strength for intensity), with representatives drawn by strength as the light
+//! material in a binary tree, built with the light trees' locally-ordered builder under the
+//! same size metric (strength for intensity), with representatives drawn by strength as the light
 //! trees draw theirs by intensity. Each node bounds every point below it: positions, normals,
 //! view directions and diffuse reflectance, what the bounds of `cuts` take as a receiver.
 
 use glam::Vec3;
 
 use crate::cuts::Receiver;
-use crate::lighttree::{ClusterBounds, Clustering, Representatives, agglomerate};
+use crate::lighttree::{ClusterBounds, Clustering, Representatives, locally_ordered};
 use crate::math::{Aabb, Cone};
 use crate::render::GatherPoint;
 use crate::sampling::{Rng, Stream};
 use crate::scene::Material;
+
+/// The search radius of the locally-ordered builder for gather trees. A pixel's tree is
+/// rebuilt for every pixel: on the depth-of-field scene at 64 gather points per pixel (160 x
+/// 120), building with exact greedy clustering took 40% of mdlc's time, the locally-ordered
+/// builder at radius 4, 8 and 16 renders in 2.91, 3.17 and 3.78 s against greedy's 5.36 s
+/// for the same shadow rays per pixel (84.1 against 84.0) and errors within their noise
+/// (docs/benchmarks.md, "Multidimensional lightcuts").
+const GATHER_RADIUS: usize = 8;
 
 /// Independent sets of representatives of a gather tree. A cut pairs one gather cluster with
 /// many light clusters; were they all to use the same representative point, their errors
@@ -139,7 +147,7 @@ impl<'a> GatherTree<'a> {
             .iter()
             .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
             .diagonal_squared();
-        let Clustering { merges, clusters } = agglomerate(&bounds, c2);
+        let Clustering { merges, clusters } = locally_ordered(&bounds, c2, GATHER_RADIUS);
         let n = nodes.len();
         nodes.reserve(merges.len());
         for (&[a, b], c) in merges.iter().zip(&clusters[n..]) {

@@ -100,8 +100,6 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Clustering {
     let initial: Vec<Candidate> = match search {
         Search::KdTree => (0..n as u32)
             .into_par_iter()
-            // A pixel's gather tree stays on its rendering thread.
-            .with_min_len(256)
             .map_init(BinaryHeap::new, |stack, a| {
                 kd.nearest(&clusters, a, c2, stack)
             })

@@ -110,6 +110,8 @@ pub struct BenchConfig {
     pub threads: usize,
     /// Frame size, overriding the scene's.
     pub size: Option<(u32, u32)>,
+    /// Eye rays per pixel, overriding the scene's (mdlc's gather points).
+    pub spp: Option<u32>,
     /// A setting whose first full-frame run is predicted (from its subset run) to take
     /// longer than this is timed on the subset and scaled instead.
     pub max_seconds: f64,
@@ -184,6 +186,9 @@ pub fn run_scene(
     mut progress: impl FnMut(&str),
 ) -> Result<SceneReport> {
     let mut scene = Scene::load(path)?;
+    if let Some(spp) = config.spp {
+        scene.film.spp = spp;
+    }
     if let Some((w, h)) = config.size {
         (scene.film.width, scene.film.height) = (w, h);
     }
