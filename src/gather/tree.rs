@@ -7,7 +7,7 @@
 use glam::Vec3;
 
 use crate::cuts::Receiver;
-use crate::lighttree::{ClusterBounds, Clustering, Representatives, locally_ordered};
+use crate::lighttree::{Builder, ClusterBounds, Clustered, Hierarchy, Representatives};
 use crate::math::{Aabb, Cone};
 use crate::render::GatherPoint;
 use crate::sampling::{Rng, Stream};
@@ -42,6 +42,27 @@ pub struct GatherNode {
     pub kd: Vec3,
     /// Children, or `None` for a leaf.
     pub children: Option<[u32; 2]>,
+}
+
+impl Clustered for GatherNode {
+    fn bounds(&self) -> ClusterBounds {
+        ClusterBounds::new(self.bbox, self.normal, self.strength)
+    }
+
+    fn parent(a: &GatherNode, b: &GatherNode, union: &ClusterBounds, children: [u32; 2]) -> Self {
+        GatherNode {
+            strength: a.strength + b.strength,
+            bbox: union.bbox,
+            normal: union.cone,
+            view: a.view.union(b.view),
+            kd: a.kd.max(b.kd),
+            children: Some(children),
+        }
+    }
+
+    fn weight(&self) -> f32 {
+        self.strength
+    }
 }
 
 /// The gather points of one material: leaves first (node i < n is the tree's i-th point),
@@ -123,7 +144,7 @@ impl<'a> GatherTree<'a> {
         pixel: u64,
         group: usize,
     ) -> GatherTree<'a> {
-        let mut nodes: Vec<GatherNode> = members
+        let nodes: Vec<GatherNode> = members
             .iter()
             .map(|&i| {
                 let p = &points[i as usize];
@@ -137,35 +158,20 @@ impl<'a> GatherTree<'a> {
                 }
             })
             .collect();
-        let bounds: Vec<ClusterBounds> = nodes
-            .iter()
-            .map(|n| ClusterBounds::new(n.bbox, n.normal, n.strength))
-            .collect();
         // c as in the light trees' metric (Walter et al. 2005, section 4.1): the diagonal of
         // the points' box, so that normals weigh as much as positions at any scale.
         let c2 = nodes
             .iter()
             .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
             .diagonal_squared();
-        let Clustering { merges, clusters } = locally_ordered(&bounds, c2, GATHER_RADIUS);
-        let n = nodes.len();
-        nodes.reserve(merges.len());
-        for (&[a, b], c) in merges.iter().zip(&clusters[n..]) {
-            let (na, nb) = (nodes[a as usize], nodes[b as usize]);
-            nodes.push(GatherNode {
-                strength: na.strength + nb.strength,
-                bbox: c.bbox,
-                normal: c.cone,
-                view: na.view.union(nb.view),
-                kd: na.kd.max(nb.kd),
-                children: Some([a, b]),
-            });
-        }
-        let representatives = Representatives::draw(
-            n,
-            &merges,
+        let Hierarchy {
+            nodes,
+            representatives,
+        } = Hierarchy::build(
+            nodes,
+            c2,
+            Builder::LocallyOrdered(GATHER_RADIUS),
             GATHER_SETS,
-            |node| nodes[node as usize].strength,
             |node| {
                 Rng::new(
                     seed,

@@ -4,9 +4,9 @@
 use glam::Vec3;
 use serde::Serialize;
 
-use super::agglomerate::agglomerate;
-use super::cluster::{ClusterBounds, Clustering};
-use super::locally_ordered::{RADIUS, locally_ordered};
+use super::cluster::ClusterBounds;
+use super::hierarchy::{Clustered, Hierarchy};
+use super::locally_ordered::RADIUS;
 use super::representatives::Representatives;
 use crate::color::luminance;
 use crate::lights::{LightKind, LightSet};
@@ -27,6 +27,28 @@ pub struct Node {
     /// The smallest `clamp_distance_squared` of its lights (oriented only; 0 otherwise):
     /// their G is at most cos / max(d_min^2, this).
     pub clamp_distance_squared: f32,
+}
+
+impl Clustered for Node {
+    fn bounds(&self) -> ClusterBounds {
+        ClusterBounds::new(self.bbox, self.cone, luminance(self.intensity).max(0.0))
+    }
+
+    fn parent(a: &Node, b: &Node, union: &ClusterBounds, children: [u32; 2]) -> Node {
+        // The builder's bounds are the children's unions already: the same bits as
+        // `a.bbox.union(b.bbox)` and `a.cone.union(b.cone)`.
+        Node {
+            intensity: a.intensity + b.intensity,
+            bbox: union.bbox,
+            cone: union.cone,
+            children: Some(children),
+            clamp_distance_squared: a.clamp_distance_squared.min(b.clamp_distance_squared),
+        }
+    }
+
+    fn weight(&self) -> f32 {
+        luminance(self.intensity)
+    }
 }
 
 /// The most representative sets a tree holds: 4 bytes per cluster each. A pixel's eye rays
@@ -93,36 +115,12 @@ impl LightTree {
         if leaves.is_empty() {
             return None;
         }
-        let bounds: Vec<ClusterBounds> = leaves
-            .iter()
-            .map(|l| ClusterBounds::new(l.bbox, l.cone, luminance(l.intensity).max(0.0)))
-            .collect();
-        let Clustering { merges, clusters } = match builder {
-            Builder::LocallyOrdered(radius) => locally_ordered(&bounds, c2, radius),
-            Builder::Greedy => agglomerate(&bounds, c2),
-        };
-        let n = leaves.len();
-        let mut nodes = leaves;
-        nodes.reserve(merges.len());
-        for (&[a, b], c) in merges.iter().zip(&clusters[n..]) {
-            let (na, nb) = (nodes[a as usize], nodes[b as usize]);
-            // The builder's bounds are the children's unions already: the same bits as
-            // `na.bbox.union(nb.bbox)` and `na.cone.union(nb.cone)`.
-            nodes.push(Node {
-                intensity: na.intensity + nb.intensity,
-                bbox: c.bbox,
-                cone: c.cone,
-                children: Some([a, b]),
-                clamp_distance_squared: na.clamp_distance_squared.min(nb.clamp_distance_squared),
-            });
-        }
-        let representatives = Representatives::draw(
-            n,
-            &merges,
-            sets,
-            |node| luminance(nodes[node as usize].intensity),
-            |node| Rng::new(seed, Stream::LightTree, &[kind as u64, node as u64]),
-        );
+        let Hierarchy {
+            nodes,
+            representatives,
+        } = Hierarchy::build(leaves, c2, builder, sets, |node| {
+            Rng::new(seed, Stream::LightTree, &[kind as u64, node as u64])
+        });
         Some(LightTree {
             kind,
             nodes,
