@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# A bounded run of every fuzz target (fuzz/, cargo-fuzz): each starts from its seeds
+# (fuzz/seeds/TARGET: the bundled scene, OBJ and MTL, small EXR and sparse files rendered from
+# it) and runs for FUZZ_SECONDS (default 45) seconds; the run fails on the first crash, panic,
+# non-finite pixel, oversized allocation (over 2 GB) or input taking over 10 s, leaving the
+# input in fuzz/artifacts/TARGET/ and printing how to reproduce it. Installs the nightly
+# toolchain (minimal profile) and cargo-fuzz first if they are missing.
+#
+#   scripts/fuzz.sh [TARGET...]     # default: scene obj_mtl exr sparse
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds="${FUZZ_SECONDS:-45}"
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(scene obj_mtl exr sparse)
+
+if ! rustup run nightly rustc --version > /dev/null 2>&1; then
+  echo "fuzz: installing the nightly toolchain (libFuzzer's sanitizer flags need it)" >&2
+  rustup toolchain install nightly --profile minimal >&2
+fi
+if ! cargo fuzz --version > /dev/null 2>&1; then
+  echo "fuzz: installing cargo-fuzz" >&2
+  cargo install cargo-fuzz --locked >&2
+fi
+
+# The renderer's own lock file pins the fuzz build's dependencies too (cargo adds
+# libfuzzer-sys to it); the fuzz crate keeps no lock file of its own in git.
+[ -f fuzz/Cargo.lock ] || cp Cargo.lock fuzz/Cargo.lock
+
+# The corpora grow in target/, so that the committed seeds stay as they are.
+for t in "${targets[@]}"; do
+  corpus="target/fuzz-corpus/$t"
+  mkdir -p "$corpus"
+  echo "fuzz: $t for $seconds s" >&2
+  cargo +nightly fuzz run "$t" "$corpus" "fuzz/seeds/$t" -- \
+    -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10 \
+    -print_final_stats=1 >&2
+done
