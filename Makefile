@@ -4,11 +4,20 @@
 setup:
 	./scripts/setup-debian.sh
 
-# Renders the default scene (the Cornell box) to out/cornell-box.exr and a PNG preview.
+# Renders the default scene (the Cornell box) with lightcuts to out/cornell-box.exr, a PNG
+# preview and its statistics, then brute force on 2,000 seeded pixels (exact, and quick), and
+# says how far lightcuts is from it there.
 render: setup
 	mkdir -p out
-	cargo run --release -- render scenes/cornell-box/scene.toml -o out/cornell-box.exr \
-		--png out/cornell-box.png --exposure 1 --stats out/cornell-box.json
+	cargo build --release
+	@echo "render: lightcuts (threshold 0.02, the scene's 4608 area-light samples)"
+	./target/release/lightcuts render scenes/cornell-box/scene.toml -o out/cornell-box.exr \
+		--method lightcuts --png out/cornell-box.png --exposure 1 --stats out/cornell-box.json
+	@echo "render: brute force, the exact sum over every light, on 2000 seeded pixels"
+	./target/release/lightcuts render scenes/cornell-box/scene.toml -o out/brute-2000px.sparse \
+		--method brute --pixels 2000 --quiet
+	@echo "render: lightcuts against brute force on those pixels:"
+	./target/release/lightcuts compare out/brute-2000px.sparse out/cornell-box.exr
 
 # Unit, property and whole-render tests; the benchmarks are only compiled (they take minutes).
 # The crate has no doc tests to run.

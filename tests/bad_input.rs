@@ -726,3 +726,51 @@ fn nan_and_negative_numbers_to_flags_are_named() {
         "{err}"
     );
 }
+
+#[test]
+fn a_scene_without_lights_and_unused_mtl_keys_are_warned_of() {
+    let dir = Dir::new();
+    let out = dir.path("o.exr");
+    let out = out.to_str().unwrap();
+    // The floor scene has no light at all: it renders (black), with a warning.
+    let s = scene(&dir, "", None);
+    let o = lightcuts(&["render", &s, "-o", out, "--quiet"]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(&format!("warning: {s}: the scene has no lights")),
+        "{err}"
+    );
+    // A bump map and a Ks without Ns, under a point light: warned of by line, no other warning.
+    dir.write(
+        "m.mtl",
+        "newmtl a\nKd 0.5 0.5 0.5\nKs 0.2 0.2 0.2\nmap_Bump n.png\n",
+    );
+    let s = scene(
+        &dir,
+        "[[light]]\ntype = \"point\"\nposition = [0.0, 100.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\n",
+        Some(&format!("mtllib m.mtl\nusemtl a\n{FLOOR_OBJ}")),
+    );
+    let o = lightcuts(&["render", &s, "-o", out, "--quiet"]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("m.mtl:3: Ks without Ns") && err.contains("m.mtl:4: map_Bump is not used"),
+        "{err}"
+    );
+    assert_eq!(err.matches("warning:").count(), 2, "{err}");
+    // The bundled scene: no warning.
+    let o = lightcuts(&[
+        "render",
+        cornell_box().to_str().unwrap(),
+        "-o",
+        out,
+        "--width",
+        "4",
+        "--height",
+        "3",
+        "--quiet",
+    ]);
+    assert!(o.status.success());
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+}

@@ -171,6 +171,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
 
     let mut scene = Scene::load(&args.scene)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
     apply_size(&mut scene, args)?;
     scene.check_resources()?;
     let load_seconds = start.elapsed().as_secs_f64();

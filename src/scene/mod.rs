@@ -114,6 +114,9 @@ pub struct Scene {
     pub sun: Option<DirectionalLight>,
     /// `[indirect]`.
     pub indirect: IndirectSettings,
+    /// What the scene asks for that will not show, each naming its file (and line): MTL keys
+    /// lightcuts does not read, a scene without lights. For the user; nothing depends on them.
+    pub warnings: Vec<String>,
 }
 
 /// A radiance map around the scene and the number of directional lights it becomes.
@@ -207,10 +210,12 @@ impl Scene {
         let mut textures = Vec::new();
         let mut texture_paths: HashMap<PathBuf, usize> = HashMap::new();
         let mut geometry = Geometry::default();
+        let mut warnings = Vec::new();
         for mesh in &file.mesh {
             let section = mesh.get_ref();
             let obj_path = dir.join(&section.obj);
             let obj = obj::load_obj(&obj_path)?;
+            warnings.extend(obj.warnings.iter().cloned());
             // This file's material slots, resolved to scene-wide indices.
             let mut slots = Vec::with_capacity(obj.materials.len());
             for m in &obj.materials {
@@ -502,7 +507,7 @@ impl Scene {
             return Err(at(area_samples.span(), why));
         }
 
-        let scene = Scene {
+        let mut scene = Scene {
             path: path.to_path_buf(),
             film,
             view,
@@ -519,7 +524,15 @@ impl Scene {
             sky,
             sun,
             indirect,
+            warnings,
         };
+        if scene.light_count() == 0 {
+            scene.warnings.push(format!(
+                "{}: the scene has no lights (no emissive faces with [area_lights] samples, no \
+                 [[light]], [environment] or [sun]): only black will come out",
+                path.display()
+            ));
+        }
         scene.check_intensity(&origins, &at)?;
         scene.check_resources()?;
         Ok(scene)

@@ -28,6 +28,9 @@ pub struct ObjMesh {
     /// For each material with a `Ke` line: the MTL file and the line, for errors about its
     /// emission found later.
     pub ke_lines: HashMap<String, (PathBuf, usize)>,
+    /// What the MTL files ask for that lightcuts does not render, each naming its file and
+    /// line, for the user to see.
+    pub warnings: Vec<String>,
 }
 
 /// Reads `path` as OBJ (quads and polygons are triangulated).
@@ -37,6 +40,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
     let mtllibs = check_obj_text(path, &text)?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut ke_lines = HashMap::new();
+    let mut warnings = Vec::new();
     for (line, name) in &mtllibs {
         let mtl = dir.join(name);
         let mtl_text = std::fs::read_to_string(&mtl).map_err(|e| {
@@ -49,6 +53,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
         for (material, line) in check_mtl_text(&mtl, &mtl_text)? {
             ke_lines.insert(material, (mtl.clone(), line));
         }
+        warnings.extend(mtl_warnings(&mtl, &mtl_text));
     }
     let options = tobj::LoadOptions {
         single_index: true,
@@ -77,6 +82,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
         materials,
         mtl_dir: dir,
         ke_lines,
+        warnings,
     };
     for model in &models {
         let m = &model.mesh;
@@ -262,6 +268,79 @@ fn check_mtl_text(path: &Path, text: &str) -> Result<Vec<(String, usize)>> {
     Ok(ke_lines)
 }
 
+/// The keys of an MTL file that lightcuts reads or that have no effect without what it leaves
+/// out (`Ka`: no ambient term; `Ni`: no refraction); any other key is reported as unused.
+const MTL_KEYS_READ: [&str; 8] = ["newmtl", "Kd", "Ks", "Ns", "Ke", "map_Kd", "map_Ke", "Ka"];
+
+/// Warnings for what an already checked MTL file asks for that lightcuts does not render:
+/// unused keys (`map_Bump`, `map_Ks`, PBR extensions...), transparency, illumination models
+/// with reflection or refraction, and `Ks` without `Ns` (exponent 1, a very broad lobe). One
+/// per kind, at its first line, with the count of the others.
+fn mtl_warnings(path: &Path, text: &str) -> Vec<String> {
+    let mut found: Vec<(String, usize, usize)> = Vec::new();
+    let mut note = |line: usize, message: String| match found.iter_mut().find(|f| f.0 == message) {
+        Some(f) => f.2 += 1,
+        None => found.push((message, line, 0)),
+    };
+    // The current material's non-zero `Ks` line and whether it has `Ns`.
+    let mut ks: Option<usize> = None;
+    let mut ns = false;
+    let ks_without_ns = "Ks without Ns: the Phong exponent is 1 (a very broad lobe)";
+    let lines: Vec<&str> = text.lines().collect();
+    for (i, raw) in lines.iter().chain(std::iter::once(&"newmtl")).enumerate() {
+        let line = i + 1;
+        let content = raw.split('#').next().unwrap_or("");
+        let mut words = content.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        let value = |w: Option<&str>| w.and_then(|v| v.parse::<f32>().ok());
+        match key {
+            "newmtl" => {
+                if let (Some(at), false) = (ks, ns) {
+                    note(at, ks_without_ns.into());
+                }
+                (ks, ns) = (None, false);
+            }
+            "Ks" if words.any(|w| value(Some(w)).is_some_and(|x| x > 0.0)) => ks = Some(line),
+            "Ns" => ns = true,
+            "Ni" => {}
+            "d" if value(words.next()).is_some_and(|d| d < 1.0) => note(
+                line,
+                "d below 1: transparency is not rendered (surfaces are opaque)".into(),
+            ),
+            "Tr" if value(words.next()).is_some_and(|t| t > 0.0) => note(
+                line,
+                "Tr above 0: transparency is not rendered (surfaces are opaque)".into(),
+            ),
+            "illum" => {
+                if value(words.next()).is_some_and(|m| m > 2.0) {
+                    note(
+                        line,
+                        "illum above 2: reflection and refraction are not rendered".into(),
+                    )
+                }
+            }
+            "d" | "Tr" => {}
+            k if MTL_KEYS_READ.contains(&k) => {}
+            k => note(
+                line,
+                format!("{k} is not used (lightcuts reads Kd, Ks with Ns, Ke, map_Kd and map_Ke)"),
+            ),
+        }
+    }
+    found.sort_by_key(|f| f.1);
+    found
+        .into_iter()
+        .map(|(message, line, more)| {
+            let also = match more {
+                0 => String::new(),
+                1 => " (and on 1 more line)".into(),
+                n => format!(" (and on {n} more lines)"),
+            };
+            format!("{}:{line}: {message}{also}", path.display())
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -300,6 +379,34 @@ mod tests {
             check("mtllib a b.mtl\n").unwrap(),
             vec![(1, "a b.mtl".to_string())]
         );
+    }
+
+    #[test]
+    fn warns_of_what_mtl_files_ask_for_and_lightcuts_does_not_render() {
+        let warnings = mtl_warnings(
+            Path::new("t.mtl"),
+            "newmtl a\nKa 1 1 1\nKd 0.5 0.5 0.5\nKs 0.5 0.5 0.5\nNi 1.45\nd 1.0\nillum 2\n\
+             map_Bump n.png\nnewmtl b\nKs 0 0 0\nmap_Bump n.png\nd 0.5\n\
+             newmtl c\nKs 0.2 0.2 0.2\nNs 50\nillum 7\nPr 0.5\n",
+        );
+        assert_eq!(
+            warnings,
+            [
+                "t.mtl:4: Ks without Ns: the Phong exponent is 1 (a very broad lobe)",
+                "t.mtl:8: map_Bump is not used (lightcuts reads Kd, Ks with Ns, Ke, map_Kd and \
+                 map_Ke) (and on 1 more line)",
+                "t.mtl:12: d below 1: transparency is not rendered (surfaces are opaque)",
+                "t.mtl:16: illum above 2: reflection and refraction are not rendered",
+                "t.mtl:17: Pr is not used (lightcuts reads Kd, Ks with Ns, Ke, map_Kd and map_Ke)",
+            ]
+        );
+        // What Blender writes for a plain material, and the bundled Cornell box: nothing.
+        let blender = "newmtl m\nNs 250.000000\nKa 1.000000 1.000000 1.000000\n\
+                       Kd 0.800000 0.800000 0.800000\nKs 0.500000 0.500000 0.500000\n\
+                       Ke 0.000000 0.000000 0.000000\nNi 1.450000\nd 1.000000\nillum 2\n";
+        assert!(mtl_warnings(Path::new("b.mtl"), blender).is_empty());
+        let cornell = include_str!("../../scenes/cornell-box/cornell-box.mtl");
+        assert!(mtl_warnings(Path::new("c.mtl"), cornell).is_empty());
     }
 
     #[test]
