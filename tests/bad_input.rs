@@ -478,7 +478,7 @@ fn coordinates_beyond_the_ray_tracers_range_name_the_line_and_key() {
     let s = s.to_str().unwrap();
     let err = render(&dir, s);
     assert!(
-        err.contains(&format!("{s}:5:"))
+        err.contains(&format!("{s}:6:"))
             && err.contains("[camera] position")
             && err.contains("1e15"),
         "{err}"

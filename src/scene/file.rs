@@ -62,18 +62,18 @@ fn one() -> Spanned<u32> {
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
     /// Eye position.
-    pub position: Triple,
+    pub position: Spanned<Triple>,
     /// A point the camera looks at.
-    pub look_at: Triple,
+    pub look_at: Spanned<Triple>,
     /// Up direction (default +y).
     #[serde(default = "y_up")]
-    pub up: Triple,
+    pub up: Spanned<Triple>,
     /// Vertical field of view, degrees.
     pub fov_y_deg: f32,
 }
 
-fn y_up() -> Triple {
-    Triple([0.0, 1.0, 0.0])
+fn y_up() -> Spanned<Triple> {
+    Spanned::new(0..0, Triple([0.0, 1.0, 0.0]))
 }
 
 /// Exactly three numbers. Serde reads a `[f32; 3]` field of a plain table as the first three

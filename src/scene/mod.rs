@@ -167,22 +167,22 @@ impl Scene {
         let camera_span = file.camera.span();
         let c = file.camera.into_inner();
         let view = View {
-            position: Vec3::from(c.position.0),
-            look_at: Vec3::from(c.look_at.0),
-            up: Vec3::from(c.up.0),
+            position: Vec3::from(c.position.get_ref().0),
+            look_at: Vec3::from(c.look_at.get_ref().0),
+            up: Vec3::from(c.up.get_ref().0),
             fov_y_deg: c.fov_y_deg,
         };
-        let finite = [c.position, c.look_at, c.up]
+        let finite = [&c.position, &c.look_at, &c.up]
             .iter()
-            .flat_map(|t| t.0)
+            .flat_map(|t| t.get_ref().0)
             .all(|x| x.is_finite());
         for (key, value) in [
-            ("position", c.position),
-            ("look_at", c.look_at),
-            ("up", c.up),
+            ("position", &c.position),
+            ("look_at", &c.look_at),
+            ("up", &c.up),
         ] {
-            if let Some(why) = beyond_coordinate_limit(&value.0) {
-                return Err(at(camera_span.clone(), format!("[camera] {key}: {why}")));
+            if let Some(why) = beyond_coordinate_limit(&value.get_ref().0) {
+                return Err(at(value.span(), format!("[camera] {key}: {why}")));
             }
         }
         if !finite
