@@ -31,8 +31,11 @@ fi
 for t in "${targets[@]}"; do
   corpus="target/fuzz-corpus/$t"
   mkdir -p "$corpus"
+  # The text formats' keywords, so that mutations reach past the parsers.
+  dict=()
+  [ -f "fuzz/dicts/$t.dict" ] && dict=(-dict="fuzz/dicts/$t.dict")
   echo "fuzz: $t for $seconds s" >&2
-  cargo +nightly fuzz run "$t" "$corpus" "fuzz/seeds/$t" -- \
+  cargo +nightly fuzz run "$t" "$corpus" "fuzz/seeds/$t" -- "${dict[@]}" \
     -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=2048 -timeout=10 \
     -print_final_stats=1 >&2
 done
