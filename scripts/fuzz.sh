@@ -27,6 +27,11 @@ fi
 # libfuzzer-sys to it); the fuzz crate keeps no lock file of its own in git.
 [ -f fuzz/Cargo.lock ] || cp Cargo.lock fuzz/Cargo.lock
 
+# The targets' scratch files (the readers take paths) go to target/ too, removed at the end.
+export TMPDIR="$PWD/target/fuzz-tmp"
+mkdir -p "$TMPDIR"
+trap 'rm -rf "$TMPDIR"' EXIT
+
 # The corpora grow in target/, so that the committed seeds stay as they are.
 for t in "${targets[@]}"; do
   corpus="target/fuzz-corpus/$t"
