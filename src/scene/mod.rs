@@ -95,6 +95,9 @@ pub struct Scene {
     pub sun: Option<DirectionalLight>,
     /// `[indirect]`.
     pub indirect: IndirectSettings,
+    /// What the scene asks for that will not show, each naming its file (and line): MTL keys
+    /// lightcuts does not read, a scene without lights. For the user; nothing depends on them.
+    pub warnings: Vec<String>,
 }
 
 /// A radiance map around the scene and the number of directional lights it becomes.
@@ -145,9 +148,9 @@ impl Scene {
         let camera_span = file.camera.span();
         let c = file.camera.into_inner();
         let view = View {
-            position: Vec3::from(c.position.0),
-            look_at: Vec3::from(c.look_at.0),
-            up: Vec3::from(c.up.0),
+            position: Vec3::from(c.position.get_ref().0),
+            look_at: Vec3::from(c.look_at.get_ref().0),
+            up: Vec3::from(c.up.get_ref().0),
             fov_y_deg: c.fov_y_deg,
             lens: Lens {
                 aperture_radius: c.aperture_radius,
@@ -156,17 +159,17 @@ impl Scene {
                 }),
             },
         };
-        let finite = [c.position, c.look_at, c.up]
+        let finite = [&c.position, &c.look_at, &c.up]
             .iter()
-            .flat_map(|t| t.0)
+            .flat_map(|t| t.get_ref().0)
             .all(|x| x.is_finite());
         for (key, value) in [
-            ("position", c.position),
-            ("look_at", c.look_at),
-            ("up", c.up),
+            ("position", &c.position),
+            ("look_at", &c.look_at),
+            ("up", &c.up),
         ] {
-            if let Some(why) = beyond_coordinate_limit(&value.0) {
-                return Err(at(camera_span.clone(), format!("[camera] {key}: {why}")));
+            if let Some(why) = beyond_coordinate_limit(&value.get_ref().0) {
+                return Err(at(value.span(), format!("[camera] {key}: {why}")));
             }
         }
         let Some(camera) = Camera::new(view.position, view.look_at, view.up, view.fov_y_deg, 1, 1)
@@ -203,10 +206,12 @@ impl Scene {
         let mut textures = Vec::new();
         let mut texture_paths: HashMap<PathBuf, usize> = HashMap::new();
         let mut geometry = Geometry::default();
+        let mut warnings = Vec::new();
         for mesh in &file.mesh {
             let section = mesh.get_ref();
             let obj_path = dir.join(&section.obj);
             let obj = obj::load_obj(&obj_path)?;
+            warnings.extend(obj.warnings.iter().cloned());
             // This file's material slots, resolved to scene-wide indices.
             let mut slots = Vec::with_capacity(obj.materials.len());
             for m in &obj.materials {
@@ -490,7 +495,7 @@ impl Scene {
             return Err(at(area_samples.span(), why));
         }
 
-        let scene = Scene {
+        let mut scene = Scene {
             path: path.to_path_buf(),
             film,
             view,
@@ -505,7 +510,15 @@ impl Scene {
             sky,
             sun,
             indirect,
+            warnings,
         };
+        if scene.light_count() == 0 {
+            scene.warnings.push(format!(
+                "{}: the scene has no lights (no emissive faces with [area_lights] samples, no \
+                 [[light]], [environment] or [sun]): only black will come out",
+                path.display()
+            ));
+        }
         scene.check_intensity(&origins, &at)?;
         scene.check_resources()?;
         Ok(scene)
