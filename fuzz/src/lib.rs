@@ -49,7 +49,7 @@ pub fn render_tiny(mut scene: Scene) {
     let Ok(prepared) = Prepared::new(scene, 1) else {
         return;
     };
-    for method in [Method::Brute, Method::Lightcuts] {
+    for method in [Method::Brute, Method::Lightcuts, Method::Mdlc] {
         let mut options = RenderOptions::new(method, Selection::Full);
         options.threads = 1;
         let output = render(&prepared, &options).expect("a loaded scene renders");

@@ -155,7 +155,8 @@ impl Scene {
             lens: Lens {
                 aperture_radius: c.aperture_radius,
                 focus_distance: c.focus_distance.unwrap_or_else(|| {
-                    (Vec3::from(c.look_at.0) - Vec3::from(c.position.0)).length()
+                    (Vec3::from(c.look_at.get_ref().0) - Vec3::from(c.position.get_ref().0))
+                        .length()
                 }),
             },
         };
