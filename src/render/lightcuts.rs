@@ -7,7 +7,6 @@ use glam::Vec3;
 use super::Counters;
 use super::integrator::{Integrator, SampleKey};
 use super::shading::ShadingPoint;
-use crate::color::luminance;
 use crate::cuts::{CutSettings, select_cut};
 use crate::embree;
 use crate::lights::LightSet;
@@ -34,17 +33,7 @@ impl Integrator for Lightcuts<'_> {
             &sp.receiver(),
             self.settings,
             key.sample as usize,
-            |kind, light| match sp.term(self.lights, kind, light) {
-                Some(t) => {
-                    shadow_rays += 1;
-                    if self.rays.occluded(&t.ray) {
-                        (Vec3::ZERO, 0.0)
-                    } else {
-                        (t.mg, luminance(t.clamped))
-                    }
-                }
-                None => (Vec3::ZERO, 0.0),
-            },
+            |kind, light| sp.visible_term(self.lights, self.rays, kind, light, &mut shadow_rays),
         );
         counters.shadow_rays += shadow_rays;
         counters.clamped_luminance += cut.clamped as f64;

@@ -45,16 +45,9 @@ impl PixelIntegrator for Mdlc<'_> {
             luminance(pixel.direct),
             // A gather point draws the light representatives its eye ray would in lightcuts.
             |point| points[point as usize].sample as usize,
-            |point, kind, light| match points[point as usize].sp.term(self.lights, kind, light) {
-                Some(t) => {
-                    shadow_rays += 1;
-                    if self.rays.occluded(&t.ray) {
-                        (Vec3::ZERO, 0.0)
-                    } else {
-                        (t.mg, luminance(t.clamped))
-                    }
-                }
-                None => (Vec3::ZERO, 0.0),
+            |point, kind, light| {
+                let sp = &points[point as usize].sp;
+                sp.visible_term(self.lights, self.rays, kind, light, &mut shadow_rays)
             },
         );
         counters.shadow_rays += shadow_rays;
