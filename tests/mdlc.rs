@@ -174,3 +174,45 @@ fn a_thin_lens_keeps_its_plane_of_focus_sharp_and_blurs_by_the_circle_of_confusi
         "{partial} partial columns"
     );
 }
+
+#[test]
+fn the_depth_of_field_scene_renders_with_per_pixel_statistics_and_a_pair_count_picture() {
+    let dir = Dir::new();
+    let scene =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/depth-of-field/scene.toml");
+    let (out, stats, aov) = (dir.path("o.exr"), dir.path("s.json"), dir.path("cut.png"));
+    let o = common::lightcuts(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--spp",
+        "8",
+        "--stats",
+        stats.to_str().unwrap(),
+        "--aov",
+        &format!("cut-size={}", aov.display()),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    // The scene's own method, and its lens's gather points: up to 8 per pixel (eye rays that
+    // miss the scene make none).
+    assert_eq!(s["method"], "mdlc");
+    assert_eq!(s["lights"]["oriented"], 16384);
+    let gather = s["gather_points_per_pixel"].as_f64().unwrap();
+    assert!(gather > 4.0 && gather <= 8.0, "{gather}");
+    let pixels = 32.0 * 24.0;
+    let rays = s["shadow_rays"].as_f64().unwrap();
+    assert!((s["shadow_rays_per_pixel"].as_f64().unwrap() - rays / pixels).abs() < 1e-6);
+    // A cut per pixel: its pairs are at most max_cut.
+    let cut = s["avg_cut_size"].as_f64().unwrap();
+    assert!(cut > 1.0 && cut <= 1000.0, "{cut}");
+    assert!(s["nodes_visited_per_pixel"].as_f64().unwrap() >= cut);
+    assert_eq!(&std::fs::read(&aov).unwrap()[1..4], b"PNG");
+}
