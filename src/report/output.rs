@@ -149,7 +149,7 @@ pub fn markdown(reports: &[SceneReport]) -> String {
     md
 }
 
-/// Writes [`markdown`] of `reports` to `path`.
+/// Writes the Markdown report of `reports` to `path`.
 pub fn write_markdown(path: &Path, reports: &[SceneReport]) -> Result<()> {
     std::fs::write(path, markdown(reports))
         .map_err(|e| Error::Internal(format!("{}: cannot write: {e}", path.display())))
