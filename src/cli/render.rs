@@ -15,7 +15,7 @@ use crate::render::{
     IndirectReport, Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection,
     render_observed,
 };
-use crate::scene::{Film, Method, Scene};
+use crate::scene::{Method, Scene};
 
 /// Arguments of `lightcuts render`.
 #[derive(Debug, Args)]
@@ -177,9 +177,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         (None, None) => Selection::Full,
     };
     // Validate the selection before the (possibly long) light conversion.
-    selection
-        .pixels(scene.film.width, scene.film.height, seed)
-        .map(drop)?;
+    let pixel_count = selection
+        .pixels(scene.film.width, scene.film.height, seed)?
+        .len();
 
     let threads = args.threads.unwrap_or(0);
     let prepared = Prepared::new(scene, threads)?;
@@ -196,7 +196,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         threads,
         selection,
     };
-    let bar = progress_bar(!args.quiet, prepared.scene.film, selection, seed)?;
+    let bar = progress_bar(!args.quiet, pixel_count);
     let output = render_observed(&prepared, &options, &|n| bar.inc(n))?;
     bar.finish_and_clear();
     prepared.rays.check_queries()?;
@@ -308,25 +308,19 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// A progress bar on stderr over the selected pixels, hidden unless `wanted` and stderr is
-/// a terminal.
-fn progress_bar(
-    wanted: bool,
-    film: Film,
-    selection: Selection,
-    seed: u64,
-) -> Result<indicatif::ProgressBar> {
+/// A progress bar on stderr over `total` pixels, hidden unless `wanted` and stderr is a
+/// terminal.
+fn progress_bar(wanted: bool, total: usize) -> indicatif::ProgressBar {
     if !wanted || !std::io::stderr().is_terminal() {
-        return Ok(indicatif::ProgressBar::hidden());
+        return indicatif::ProgressBar::hidden();
     }
-    let total = selection.pixels(film.width, film.height, seed)?.len();
     let bar = indicatif::ProgressBar::new(total as u64);
     if let Ok(style) = indicatif::ProgressStyle::with_template(
         "{bar:40} {percent:>3}% {pos}/{len} px, {elapsed} elapsed, ETA {eta}",
     ) {
         bar.set_style(style);
     }
-    Ok(bar)
+    bar
 }
 
 /// `--width`, `--height` and `--spp` over the scene's `[film]`.

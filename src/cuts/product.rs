@@ -142,7 +142,8 @@ fn split_light(kind: LightKind, g: &GatherNode, l: &Node) -> bool {
 /// Selects a cut through the product of the pixel's gather trees `gather` and the light
 /// trees `lights` and returns its estimate of the pixel's reflected radiance (strengths
 /// included). Refinement stops when every pair's bound is at most `settings.threshold` times
-/// the estimate plus `direct` (the luminance the pixel has besides reflected light). `set_of(point)` is the light trees' representative set a gather point uses;
+/// the estimate plus `direct` (the luminance the pixel has besides reflected light).
+/// `set_of(point)` is the light trees' representative set a gather point uses;
 /// `visible_term(point, kind, light)` returns M * G * V between gather point `point` and one
 /// light (tracing its shadow ray) and the luminance of the M * G * V that VPL clamping took
 /// from it; it is called once for each representative pair the cut needs, never for a pair

@@ -37,12 +37,10 @@ pub fn eye_rays(
     let index = y as u64 * width as u64 + x as u64;
     let mut rng = Rng::new(seed, Stream::Camera, &[index]);
     let shift = rng.next_f32();
-    let lens_shift = if camera.lens().is_open() {
+    let lens_shift = camera.lens().is_open().then(|| {
         let mut lens = Rng::new(seed, Stream::Lens, &[index]);
         Vec2::new(lens.next_f32(), lens.next_f32())
-    } else {
-        Vec2::ZERO
-    };
+    });
     let weight = 1.0 / spp as f32;
     (0..spp).map(move |s| {
         let offset = if spp == 1 {
@@ -54,12 +52,14 @@ pub fn eye_rays(
             )
         };
         let film = Vec2::new(x as f32, y as f32) + offset;
-        let ray = if camera.lens().is_open() {
-            let u = Vec2::new(radical_inverse(3, s), radical_inverse(5, s)) + lens_shift;
-            camera.lens_ray(film, Vec2::new(u.x.fract(), u.y.fract()))
-        } else {
-            camera.ray(film)
+        let lens = match lens_shift {
+            Some(shift) => {
+                let u = Vec2::new(radical_inverse(3, s), radical_inverse(5, s)) + shift;
+                Vec2::new(u.x.fract(), u.y.fract())
+            }
+            None => Vec2::splat(0.5),
         };
+        let ray = camera.lens_ray(film, lens);
         SensorSample {
             sample: s,
             ray,

@@ -19,6 +19,8 @@ pub struct Camera {
     width: f32,
     height: f32,
     lens: Lens,
+    /// The unit right and up vectors scaled to the aperture radius: the lens disk's axes.
+    aperture: (Vec3, Vec3),
 }
 
 /// A thin lens (Pharr, Jakob and Humphreys, PBRT 3rd ed., section 6.2.3): every ray through
@@ -75,6 +77,7 @@ impl Camera {
             width: width as f32,
             height: height as f32,
             lens: Lens::PINHOLE,
+            aperture: (Vec3::ZERO, Vec3::ZERO),
         })
     }
 
@@ -85,7 +88,13 @@ impl Camera {
             && lens.aperture_radius >= 0.0
             && lens.focus_distance.is_finite()
             && lens.focus_distance > 0.0;
-        valid.then_some(Camera { lens, ..self })
+        let r = lens.aperture_radius;
+        let aperture = (self.right.normalize() * r, self.up.normalize() * r);
+        valid.then_some(Camera {
+            lens,
+            aperture,
+            ..self
+        })
     }
 
     /// The lens.
@@ -114,8 +123,8 @@ impl Camera {
         // `through` has unit length along the view direction: the ray from the centre meets
         // the plane of focus at `focus_distance` times it.
         let focus = self.position + through * self.lens.focus_distance;
-        let disk = square_to_disk(lens) * self.lens.aperture_radius;
-        let origin = self.position + self.right.normalize() * disk.x + self.up.normalize() * disk.y;
+        let disk = square_to_disk(lens);
+        let origin = self.position + self.aperture.0 * disk.x + self.aperture.1 * disk.y;
         Ray {
             origin,
             dir: (focus - origin).normalize(),

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::settings::{Method, Origin};
+use super::settings::{Given, Method, Origin};
 use crate::error::{Error, Result};
 
 /// A parsed scene file.
@@ -406,16 +406,22 @@ fn line_and_column(text: &str, span: Range<usize>) -> (usize, usize) {
     (line, column)
 }
 
-/// Where a value of the scene file at `span` was written; a default (the empty span the
-/// defaults carry) has no place in the file.
-pub fn origin_of(path: &Path, text: &str, span: Range<usize>) -> Origin {
-    if span.is_empty() {
-        return Origin::Default;
-    }
-    let (line, column) = line_and_column(text, span);
-    Origin::Scene {
-        path: path.to_path_buf(),
-        line,
-        column,
+/// A value of the scene file `path` (text `text`) with where it was written; a default (the
+/// empty span the defaults carry) has no place in the file.
+pub fn given<T: Copy>(path: &Path, text: &str, value: &Spanned<T>) -> Given<T> {
+    let span = value.span();
+    let origin = if span.is_empty() {
+        Origin::Default
+    } else {
+        let (line, column) = line_and_column(text, span);
+        Origin::Scene {
+            path: path.to_path_buf(),
+            line,
+            column,
+        }
+    };
+    Given {
+        value: *value.get_ref(),
+        origin,
     }
 }

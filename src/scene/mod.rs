@@ -34,7 +34,7 @@ use crate::limits::{
     MAX_INTENSITY_TIMES_DIAGONAL_SQUARED, MAX_LIGHTS, MAX_SPP, MAX_TOTAL_INTENSITY,
     exceeds_available_memory, format_bytes,
 };
-use file::{LightSection, MaterialSection, origin_of, spanned_error};
+use file::{LightSection, MaterialSection, given, spanned_error};
 
 /// The image to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -383,25 +383,12 @@ impl Scene {
         };
 
         let r = &file.render;
-        let origin = |span: std::ops::Range<usize>| origin_of(path, &text, span);
         let settings = Settings {
             method: r.method,
-            threshold: Given {
-                value: *r.threshold.get_ref(),
-                origin: origin(r.threshold.span()),
-            },
-            max_cut: Given {
-                value: *r.max_cut.get_ref(),
-                origin: origin(r.max_cut.span()),
-            },
-            samples: Given {
-                value: *r.samples.get_ref(),
-                origin: origin(r.samples.span()),
-            },
-            ward_fraction: Given {
-                value: *r.ward_fraction.get_ref(),
-                origin: origin(r.ward_fraction.span()),
-            },
+            threshold: given(path, &text, &r.threshold),
+            max_cut: given(path, &text, &r.max_cut),
+            samples: given(path, &text, &r.samples),
+            ward_fraction: given(path, &text, &r.ward_fraction),
         };
 
         let environment = match &file.environment {

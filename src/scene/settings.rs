@@ -269,18 +269,8 @@ impl Settings {
                 .then_some(t)
                 .ok_or("must be a finite number >= 0")
         })?;
-        let max_cut = check(&self.max_cut, "max_cut", "max-cut", |&m| {
-            u32::try_from(m)
-                .ok()
-                .filter(|&m| m >= 1)
-                .ok_or("must be at least 1 (a whole number up to 4294967295)")
-        })?;
-        let samples = check(&self.samples, "samples", "samples", |&n| {
-            u32::try_from(n)
-                .ok()
-                .filter(|&n| n >= 1)
-                .ok_or("must be at least 1 (a whole number up to 4294967295)")
-        })?;
+        let max_cut = check(&self.max_cut, "max_cut", "max-cut", count)?;
+        let samples = check(&self.samples, "samples", "samples", count)?;
         let fraction = check(
             &self.ward_fraction,
             "ward_fraction",
@@ -303,6 +293,14 @@ impl Settings {
             Method::Swz94 => MethodSettings::Swz94 { samples },
         })
     }
+}
+
+/// A count of at least 1 that fits a `u32`.
+fn count(&n: &i64) -> std::result::Result<u32, &'static str> {
+    u32::try_from(n)
+        .ok()
+        .filter(|&n| n >= 1)
+        .ok_or("must be at least 1 (a whole number up to 4294967295)")
 }
 
 /// `valid(value)`, or an error at the value's origin: `[render] key` in the scene file, or
