@@ -30,7 +30,8 @@ use std::time::Instant;
 
 use glam::{Vec2, Vec3};
 use lightcuts::color::luminance;
-use lightcuts::cuts::{CutSettings, select_cut};
+use lightcuts::cuts::{CutSettings, PackedTrees, select_cut};
+use lightcuts::embree::Tracing;
 use lightcuts::image::{PixelSamples, compare, read_sparse, write_sparse};
 use lightcuts::lights::{LightKind, LightSet, OrientedLight, Source};
 use lightcuts::lighttree::{Builder, LightTrees, RADIUS};
@@ -196,7 +197,7 @@ fn source_index(prepared: &Prepared, kind: LightKind, light: u32) -> usize {
 fn composition(name: &str, prepared: &Prepared, pixels: usize) {
     let film = prepared.scene.film;
     let camera = prepared.scene.camera();
-    let trees = prepared.trees();
+    let packed = PackedTrees::new(prepared.trees());
     let settings = CutSettings::default();
     // [at max_cut?][source] = (rays, blocked); and shading points per class.
     let mut rays = [[(0u64, 0u64); 6]; 2];
@@ -210,21 +211,23 @@ fn composition(name: &str, prepared: &Prepared, pixels: usize) {
             continue;
         };
         let sp = ShadingPoint::new(&prepared.scene, &ray, &hit);
-        let mut traced = Vec::new();
-        let (_, cut) = select_cut(trees, &sp.receiver(), settings, 0, |kind, light| {
-            match sp.term(&prepared.lights, kind, light) {
-                Some(t) => {
-                    let blocked = prepared.rays.occluded(&t.ray);
-                    traced.push((source_index(prepared, kind, light), blocked));
-                    if blocked {
-                        (Vec3::ZERO, 0.0)
-                    } else {
-                        (t.mg, luminance(t.clamped))
-                    }
-                }
-                None => (Vec3::ZERO, 0.0),
-            }
-        });
+        let (mut sources, mut blocked_all) = (Vec::new(), Vec::new());
+        let (_, cut) = select_cut(
+            &packed,
+            &sp.point_receiver(),
+            settings,
+            0,
+            |kind, light| {
+                let t = sp.term(&prepared.lights, kind, light)?;
+                sources.push(source_index(prepared, kind, light));
+                Some((t.mg, luminance(t.clamped), t.ray))
+            },
+            |batch, blocked| {
+                prepared.rays.occluded_by(Tracing::Single, batch, blocked);
+                blocked_all.extend_from_slice(blocked);
+            },
+        );
+        let traced = sources.into_iter().zip(blocked_all);
         let class = cut.at_max_cut as usize;
         points[class] += 1;
         for (source, blocked) in traced {

@@ -13,8 +13,11 @@ use std::sync::Arc;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
-use lightcuts::cuts::{CutSettings, Receiver, cluster_bound, select_cut};
-use lightcuts::embree::{self, ShadowRay};
+use lightcuts::cuts::{
+    CutSettings, PackedTrees, PointReceiver, Receiver, cluster_bound, select_cut,
+    select_cut_sequential,
+};
+use lightcuts::embree::{self, ShadowRay, Tracing};
 use lightcuts::lights::{LightSet, OrientedLight, area_lights};
 use lightcuts::lighttree::{LightKind, LightTrees};
 use lightcuts::sampling::{Rng, Stream};
@@ -74,26 +77,54 @@ fn bounds_and_cut(c: &mut Criterion) {
         .oriented
         .as_ref()
         .expect("the room has oriented lights");
-    let node = &tree.nodes[tree.nodes.len() - 100];
+    let node_index = tree.nodes.len() - 100;
+    let node = &tree.nodes[node_index];
+    let packed = PackedTrees::new(&trees);
+    let point = PointReceiver::new(x, n, Vec3::new(0.0, 0.6, -0.8), &material, material.kd);
+    let packed_node = &packed.by_kind[LightKind::Oriented as usize]
+        .as_ref()
+        .expect("packed oriented tree")
+        .nodes[node_index];
     c.bench_function("bound: one oriented cluster at a point", |b| {
         b.iter(|| cluster_bound(LightKind::Oriented, black_box(&receiver), black_box(node)))
+    });
+    c.bench_function("bound: one oriented cluster at a point, packed", |b| {
+        b.iter(|| black_box(&point).bound(LightKind::Oriented, black_box(packed_node)))
     });
     c.bench_function("cut: 20k-light room, threshold 0.02, visibility 1", |b| {
         b.iter(|| {
             select_cut(
-                &trees,
-                black_box(&receiver),
+                &packed,
+                black_box(&point),
                 CutSettings::default(),
                 0,
                 |kind, i| {
-                    (
-                        unoccluded(&lights, kind, i as usize, x, n, material.kd),
-                        0.0,
-                    )
+                    let mg = unoccluded(&lights, kind, i as usize, x, n, material.kd);
+                    Some((mg, 0.0, ShadowRay::to_point(x, n, x + Vec3::Y)))
                 },
+                |_, blocked| blocked.fill(false),
             )
         })
     });
+    c.bench_function(
+        "cut: 20k-light room, threshold 0.02, visibility 1, sequential",
+        |b| {
+            b.iter(|| {
+                select_cut_sequential(
+                    &trees,
+                    black_box(&receiver),
+                    CutSettings::default(),
+                    0,
+                    |kind, i| {
+                        (
+                            unoccluded(&lights, kind, i as usize, x, n, material.kd),
+                            0.0,
+                        )
+                    },
+                )
+            })
+        },
+    );
 }
 
 /// M * G of light `i` of `kind` at a diffuse point `x` with normal `n`: the cut's estimate
@@ -118,31 +149,53 @@ fn shadow_rays(c: &mut Criterion) {
     let device = Arc::new(embree::Device::new(0).expect("Embree starts"));
     let rays =
         embree::Scene::new(device, &scene.geometry.positions, &scene.geometry.triangles).unwrap();
+    let mut rng = Rng::new(3, Stream::Camera, &[0x5e]);
+    let mut f = || rng.next_f32();
+    let light =
+        |f: &mut dyn FnMut() -> f32| Vec3::new(213.0 + 130.0 * f(), 548.0, 227.0 + 105.0 * f());
     // From a point on the floor to 1,024 points spread over the ceiling light's area.
     let origin = Vec3::new(278.0, 0.0, 279.0);
-    let mut rng = Rng::new(3, Stream::Camera, &[0x5e]);
-    let batch: Vec<ShadowRay> = (0..1024)
-        .map(|_| {
-            let target = Vec3::new(
-                213.0 + 130.0 * rng.next_f32(),
-                548.0,
-                227.0 + 105.0 * rng.next_f32(),
-            );
-            ShadowRay::to_point(origin, Vec3::Y, target)
-        })
+    let coherent: Vec<ShadowRay> = (0..1024)
+        .map(|_| ShadowRay::to_point(origin, Vec3::Y, light(&mut f)))
         .collect();
-    let mut blocked = vec![false; batch.len()];
-    let mut group = c.benchmark_group("shadow rays, 1,024 from one point");
-    group.bench_function("one at a time", |b| {
-        b.iter(|| batch.iter().filter(|r| rays.occluded(r)).count())
-    });
-    group.bench_function("one coherent batch", |b| {
-        b.iter(|| {
-            rays.occluded_batch(black_box(&batch), &mut blocked);
-            blocked.iter().filter(|&&x| x).count()
-        })
-    });
-    group.finish();
+    // Incoherent: 1,024 rays from 64 points scattered over the floor, the back wall and the
+    // two boxes' tops, 16 rays each (a cut's batch), each to its own point of the light.
+    let mut incoherent = Vec::new();
+    for k in 0..64 {
+        let (p, n) = match k % 3 {
+            0 => (Vec3::new(556.0 * f(), 0.0, 559.0 * f()), Vec3::Y),
+            1 => (Vec3::new(556.0 * f(), 548.0 * f(), 559.0), -Vec3::Z),
+            _ => (
+                Vec3::new(130.0 + 300.0 * f(), 165.0, 65.0 + 300.0 * f()),
+                Vec3::Y,
+            ),
+        };
+        for _ in 0..16 {
+            incoherent.push(ShadowRay::to_point(p, n, light(&mut f)));
+        }
+    }
+    let mut blocked = vec![false; 1024];
+    for (name, batch) in [("one point", &coherent), ("64 points", &incoherent)] {
+        let mut group = c.benchmark_group(format!("shadow rays, 1,024 from {name}"));
+        group.bench_function("one at a time", |b| {
+            b.iter(|| batch.iter().filter(|r| rays.occluded(r)).count())
+        });
+        group.bench_function("one coherent stream", |b| {
+            b.iter(|| {
+                rays.occluded_batch(black_box(batch), &mut blocked);
+                blocked.iter().filter(|&&x| x).count()
+            })
+        });
+        for tracing in Tracing::ALL {
+            group.bench_function(format!("{tracing}"), |b| {
+                b.iter(|| {
+                    rays.occluded_by(tracing, black_box(batch), &mut blocked);
+                    blocked.iter().filter(|&&x| x).count()
+                })
+            });
+        }
+        group.finish();
+    }
 }
 
 criterion_group!(benches, tree_build, bounds_and_cut, shadow_rays);

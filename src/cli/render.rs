@@ -7,6 +7,7 @@ use std::time::Instant;
 use clap::Args;
 
 use super::values::{finite_f32, whole};
+use crate::embree::Tracing;
 use crate::error::{Error, Result};
 use crate::image::{
     Marks, Scale, check_writable, write_exr, write_false_color_marked, write_png, write_sparse,
@@ -81,6 +82,24 @@ pub struct RenderArgs {
     /// size, with its scale).
     #[arg(long, value_name = "NAME=FILE.png", value_parser = parse_aov)]
     pub aov: Vec<(Aov, PathBuf)>,
+    /// Trace lightcuts' shadow rays one at a time instead of in packets (the same image: for
+    /// measuring what the packets gain)
+    #[arg(long, conflicts_with = "packet")]
+    pub no_batch: bool,
+    /// Shadow rays per Embree packet: 4, 8 or 16 [default: 8]
+    #[arg(long, value_name = "N", value_parser = parse_packet)]
+    pub packet: Option<Tracing>,
+    /// The cut before shadow-ray batches (temporary: kept until their benchmark is committed)
+    #[arg(long, hide = true)]
+    pub sequential_cut: bool,
+}
+
+fn parse_packet(s: &str) -> std::result::Result<Tracing, String> {
+    s.parse::<usize>()
+        .ok()
+        .filter(|&w| w > 1)
+        .and_then(Tracing::of_width)
+        .ok_or_else(|| format!("packets hold 4, 8 or 16 rays, not {s:?}"))
 }
 
 /// The extra pictures `--aov` can write.
@@ -195,6 +214,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         seed,
         threads,
         selection,
+        tracing: if args.no_batch {
+            Tracing::Single
+        } else {
+            args.packet.unwrap_or_default()
+        },
+        sequential_cut: args.sequential_cut,
     };
     let bar = progress_bar(!args.quiet, pixel_count);
     let output = render_observed(&prepared, &options, &|n| bar.inc(n))?;
@@ -272,6 +297,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         shadow_rays: c.shadow_rays,
         shadow_rays_per_eye_ray: c.shadow_rays as f64 / c.eye_rays.max(1) as f64,
         shadow_rays_per_second: c.shadow_rays as f64 / output.seconds.max(1e-9),
+        tracing: options.tracing.to_string(),
+        shadow_rays_per_call: c.shadow_rays as f64 / output.occlusion_calls.max(1) as f64,
         avg_cut_size: c.cut_nodes as f64 / c.cuts.max(1) as f64,
         max_cut_size: c.max_cut,
         fraction_at_max_cut: c.at_max_cut as f64 / c.cuts.max(1) as f64,
@@ -285,6 +312,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             tree: prepared.tree_seconds(),
             bvh: prepared.bvh_seconds,
             render: output.seconds,
+            shadow_rays: output.shadow_ray_seconds,
             total: start.elapsed().as_secs_f64(),
         },
     };

@@ -44,10 +44,108 @@ impl<'a> Receiver<'a> {
     }
 }
 
-/// An orthonormal basis (x, y) completing unit `z`.
-fn frame(z: Vec3) -> (Vec3, Vec3) {
-    let x = z.any_orthonormal_vector();
-    (x, z.cross(x))
+/// A cone of directions with what its bounds use computed once: an orthonormal frame whose
+/// third axis is the cone's axis, and the cosine and sine of its half-angle. The cut at a
+/// shading point builds one per light-tree node (the emitters' normals) and one for the
+/// point's normal, instead of one per bound.
+#[derive(Clone, Copy, Debug)]
+pub struct ConeFrame {
+    /// First axis of the frame, perpendicular to the cone's axis.
+    x: Vec3,
+    /// Second axis of the frame.
+    y: Vec3,
+    /// The cone's axis.
+    z: Vec3,
+    /// Half-angle, radians.
+    half_angle: f32,
+    /// cos of the half-angle.
+    cos: f32,
+    /// sin of the half-angle.
+    sin: f32,
+}
+
+impl ConeFrame {
+    /// The frame of `cone`.
+    pub fn new(cone: Cone) -> ConeFrame {
+        let z = cone.axis;
+        let x = z.any_orthonormal_vector();
+        let (sin, cos) = cone.half_angle.sin_cos();
+        ConeFrame {
+            x,
+            y: z.cross(x),
+            z,
+            half_angle: cone.half_angle,
+            cos,
+            sin,
+        }
+    }
+
+    /// A point in this frame.
+    pub fn rotate(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+    }
+
+    /// The half-extent, in this frame, of the rotation of a box of half-extent `half`:
+    /// |u| . h along each frame axis u (exact for the box's bounds, cheaper than its eight
+    /// corners).
+    pub fn rotate_half(&self, half: Vec3) -> Vec3 {
+        Vec3::new(
+            half.dot(self.x.abs()),
+            half.dot(self.y.abs()),
+            half.dot(self.z.abs()),
+        )
+    }
+
+    /// Upper bound of max(0, cos(angle(a, v))) over unit axes a in the cone and vectors v in
+    /// the box given in this frame by its centre `mid` and half-extent `half`, to be grown by
+    /// `eps` (the rounding of the rotation). The box must not contain the origin.
+    ///
+    /// With c the largest cosine to the axis over the box (notes section 2), a cone of
+    /// half-angle beta lowers the angle by at most beta: cos(acos(c) - beta), which is 1 for
+    /// c >= cos beta and otherwise c cos beta + sqrt(1 - c^2) sin beta by the angle-addition
+    /// formula, so that neither acos nor cos is needed.
+    pub fn cos_bound(&self, mid: Vec3, half: Vec3, eps: f32) -> f32 {
+        let (lo, hi) = (mid - half - eps, mid + half + eps);
+        if lo.cmple(Vec3::ZERO).all() && hi.cmpge(Vec3::ZERO).all() {
+            return 1.0;
+        }
+        let c = max_signed_cos(lo, hi);
+        if self.half_angle == 0.0 {
+            return c.max(0.0);
+        }
+        if c >= self.cos {
+            return 1.0;
+        }
+        if self.half_angle < NARROW_CONE {
+            // The cosine changes by at most the angle turned (|d cos / d theta| <= 1): for the
+            // narrow cones of coplanar emitters (padded unions of one normal) this spares a
+            // square root.
+            return (c + self.half_angle).clamp(0.0, 1.0);
+        }
+        // (1 - c)(1 + c) rather than 1 - c^2: no cancellation near c = 1.
+        let sin_c = ((1.0 - c) * (1.0 + c)).max(0.0).sqrt();
+        // Padded by a relative 1e-5 for the rounding of the products and of cos and sin.
+        ((c * self.cos + sin_c * self.sin) * (1.0 + 1e-5)).clamp(0.0, 1.0)
+    }
+
+    /// [`cos_bound`] of this cone over the box `v`.
+    fn cos_bound_box(&self, v: Aabb) -> f32 {
+        if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
+            return 1.0;
+        }
+        let (c, h) = (v.centre(), (v.max - v.min) * 0.5);
+        self.cos_bound(self.rotate(c), self.rotate_half(h), rotation_eps(v))
+    }
+}
+
+/// Cones narrower than this (radians) are bounded by the Lipschitz rule in
+/// [`ConeFrame::cos_bound`].
+const NARROW_CONE: f32 = 1e-3;
+
+/// The rounding error of rotating the box `v`: a few float ulps of its largest coordinate, so
+/// that a vector exactly at 90 degrees is never rotated to just below the horizon.
+fn rotation_eps(v: Aabb) -> f32 {
+    v.min.abs().max(v.max.abs()).max_element() * 8.0 * f32::EPSILON
 }
 
 /// The largest cos(angle(z, v)) for v in a box given in a frame where z is the third axis,
@@ -78,23 +176,6 @@ fn max_signed_cos(lo: Vec3, hi: Vec3) -> f32 {
     }
 }
 
-/// The box `v` in the frame of unit `z`, grown by the rounding error of the rotation.
-fn rotated(v: Aabb, z: Vec3) -> (Vec3, Vec3) {
-    let (x, y) = frame(z);
-    // The exact bounds of the rotated box, from its centre and half-extent (cheaper than its
-    // eight corners): u . c -/+ |u| . h along each frame axis u.
-    let (c, h) = (v.centre(), (v.max - v.min) * 0.5);
-    let mid = Vec3::new(c.dot(x), c.dot(y), c.dot(z));
-    let half = Vec3::new(h.dot(x.abs()), h.dot(y.abs()), h.dot(z.abs()));
-    // Grown by a few float ulps of the largest coordinate, the rounding of the above, so that
-    // a vector exactly at 90 degrees is never rotated to just below the horizon.
-    let eps = v.min.abs().max(v.max.abs()).max_element() * 8.0 * f32::EPSILON;
-    (mid - half - eps, mid + half + eps)
-}
-
-/// Cones narrower than this (radians) are bounded by the Lipschitz rule in `cos_bound`.
-const NARROW_CONE: f32 = 1e-3;
-
 /// Upper bound of max(0, cos(angle(a, v))) over unit axes a in `axes` and vectors v in the
 /// box `v` (notes section 2: rotate so that the axis is +z, then bound over the rotated box;
 /// a cone of axes of half-angle beta lowers the angle by at most beta).
@@ -102,28 +183,7 @@ pub fn cos_bound(axes: Cone, v: Aabb) -> f32 {
     if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
         return 1.0;
     }
-    let (lo, hi) = rotated(v, axes.axis);
-    if lo.cmple(Vec3::ZERO).all() && hi.cmpge(Vec3::ZERO).all() {
-        return 1.0;
-    }
-    let c = max_signed_cos(lo, hi);
-    if axes.half_angle == 0.0 {
-        return c.max(0.0);
-    }
-    if axes.half_angle < NARROW_CONE {
-        // The cosine changes by at most the angle turned (|d cos / d theta| <= 1): for the
-        // narrow cones of coplanar emitters (padded unions of one normal) this spares acos.
-        return (c + axes.half_angle).clamp(0.0, 1.0);
-    }
-    let theta = c.acos() - axes.half_angle;
-    if theta <= 0.0 {
-        1.0
-    } else if theta >= PI / 2.0 {
-        0.0
-    } else {
-        // acos near 1 loses precision: pad the cosine by a relative 1e-5.
-        (theta.cos() * (1.0 + 1e-5)).min(1.0)
-    }
+    ConeFrame::new(axes).cos_bound_box(v)
 }
 
 /// Bounds, per component, of v / |v| over the box `v`: the box of the unit directions of
@@ -140,11 +200,18 @@ pub fn unit_box(v: Aabb) -> Aabb {
         max: Vec3::ZERO,
     };
     for i in 0..3 {
-        let e = Vec3::AXES[i];
-        let hi = rotated(v, e);
-        let lo = rotated(v, -e);
-        out.max[i] = max_signed_cos(hi.0, hi.1);
-        out.min[i] = -max_signed_cos(lo.0, lo.1);
+        // In the frame of +e_i or -e_i the box needs no rotation: its i-th coordinate is the
+        // third axis (negated for -e_i) and the other two are the lateral ones, which
+        // `max_signed_cos` reads only through their magnitudes.
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let lateral = |z_lo: f32, z_hi: f32| {
+            max_signed_cos(
+                Vec3::new(v.min[j], v.min[k], z_lo),
+                Vec3::new(v.max[j], v.max[k], z_hi),
+            )
+        };
+        out.max[i] = lateral(v.min[i], v.max[i]);
+        out.min[i] = -lateral(-v.max[i], -v.min[i]);
     }
     out
 }
@@ -310,6 +377,8 @@ mod tests {
     use proptest::test_runner::{Config, RngSeed};
 
     use super::*;
+    use crate::cuts::packed::PackedNode;
+    use crate::cuts::point::PointReceiver;
     use crate::sampling::{Rng, Stream};
 
     const CASES: u32 = 100_000;
@@ -587,6 +656,40 @@ mod tests {
             let node = node_of(&lights);
             let bound = cluster_bound(kind, &receiver, &node);
             prop_assert!(!bound.is_nan() && bound >= 0.0);
+            let mut exact = 0.0f64;
+            for l in &lights {
+                let (d, geo) = exact_g(kind, x, l);
+                if d == Vec3::ZERO { continue; }
+                let wi = d.normalize();
+                let m = material.brdf(material.kd, n, wi, wo) * n.dot(wi).max(0.0);
+                exact += (luminance(m * l.2) * geo) as f64;
+            }
+            if exact.is_finite() {
+                prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?} {:?}: sum {exact} > bound {bound}", material.lobe);
+            }
+        }
+
+        /// The bound at a shading point over packed nodes (what the cut uses) is at least the
+        /// exact sum too, and equals the general bound to rounding.
+        #[test]
+        fn point_bound_is_conservative_and_equals_the_general_bound(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let kind = kind_of(g.0.next_u64());
+            let material = g.material();
+            let (x, mut n, wo) = (g.point(), g.unit(), g.unit());
+            if n.dot(wo) < 0.0 { n = -n; }
+            let general = Receiver::point(x, n, wo, &material, material.kd);
+            let receiver = PointReceiver::new(x, n, wo, &material, material.kd);
+            let count = 1 + g.0.below(6) as usize;
+            let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
+            let node = node_of(&lights);
+            let bound = receiver.bound(kind, &PackedNode::new(&node));
+            prop_assert!(!bound.is_nan() && bound >= 0.0);
+            let reference = cluster_bound(kind, &general, &node);
+            prop_assert!(
+                (bound - reference).abs() <= 1e-4 * reference || bound == reference,
+                "{kind:?} {:?}: point bound {bound} against general {reference}", material.lobe
+            );
             let mut exact = 0.0f64;
             for l in &lights {
                 let (d, geo) = exact_g(kind, x, l);

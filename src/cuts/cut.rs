@@ -7,7 +7,10 @@ use std::collections::BinaryHeap;
 use glam::Vec3;
 
 use super::bounds::{Receiver, cluster_bound};
+use super::packed::PackedTrees;
+use super::point::PointReceiver;
 use crate::color::luminance;
+use crate::embree::ShadowRay;
 use crate::lighttree::{LightKind, LightTree, LightTrees};
 
 /// The two knobs of cut selection.
@@ -41,6 +44,8 @@ pub struct CutStats {
     pub clamped: f32,
     /// Whether refinement stopped at `max_cut` with a bound still over the threshold.
     pub at_max_cut: bool,
+    /// Batches of shadow rays traced.
+    pub batches: u32,
 }
 
 /// A refinable cluster of the cut.
@@ -94,12 +99,12 @@ thread_local! {
     static HEAP: RefCell<BinaryHeap<Entry>> = const { RefCell::new(BinaryHeap::new()) };
 }
 
-/// Selects a cut through `trees` for `receiver` and returns its estimate of the reflected
+/// The cut before shadow-ray batches (kept until their benchmark is committed): selects a cut through `trees` for `receiver` and returns its estimate of the reflected
 /// radiance, using the trees' representative set `set`. `visible_term(kind, light)` returns
 /// M * G * V of one light (tracing its shadow ray) and the luminance of the M * G * V that VPL
 /// clamping took from it; it is called once for each representative the cut needs, never for
 /// a cluster whose bound is zero.
-pub fn select_cut(
+pub fn select_cut_sequential(
     trees: &LightTrees,
     receiver: &Receiver,
     settings: CutSettings,
@@ -196,6 +201,259 @@ pub fn select_cut(
         for e in heap.iter() {
             radiance += e.estimate;
             stats.clamped += e.clamped(by_index[e.tree as usize].as_ref().expect("entry's tree"));
+        }
+        (radiance, stats)
+    })
+}
+
+/// What a representative light gives the cut at a shading point: M * G (per channel), the
+/// luminance of the M * G that VPL clamping took from it, and its shadow ray.
+pub type Term = (Vec3, f32, ShadowRay);
+
+/// `Cluster::ray` of a representative whose M * G is exactly zero: no shadow ray.
+const NO_RAY: u32 = u32::MAX;
+
+/// A cluster of the cut.
+#[derive(Clone, Copy, Debug)]
+struct Cluster {
+    /// M * G of its representative (unshadowed): shared with the child that keeps it.
+    rep_mg: Vec3,
+    /// `rep_mg` times the cluster's intensity: its estimate if the representative is visible.
+    estimate: Vec3,
+    /// The luminance of M * G that clamping took from the representative.
+    rep_clamped: f32,
+    /// The representative's shadow ray (an index into the cut's rays), or [`NO_RAY`].
+    ray: u32,
+    /// Which tree, in [`LightKind`] order.
+    tree: u8,
+    /// The node.
+    node: u32,
+}
+
+/// A cut's working memory, kept per thread between shading points so that the steady state
+/// allocates nothing.
+#[derive(Default)]
+struct Scratch {
+    /// Refinable clusters by [`heap_key`]: their bound, then the order they were made in.
+    heap: BinaryHeap<u64>,
+    /// Every cluster made, refined or not; heap keys and `settled` index it.
+    clusters: Vec<Cluster>,
+    /// Clusters that are final: leaves (exact) and clusters of bound zero.
+    settled: Vec<u32>,
+    /// The shadow rays of the representatives, in the order they were asked for.
+    rays: Vec<ShadowRay>,
+    /// Whether each traced ray is blocked: `rays[..blocked.len()]` are traced, the rest
+    /// pending.
+    blocked: Vec<bool>,
+    /// The cluster of the cut whose estimate each ray decides, or [`NO_RAY`]: at most one,
+    /// since a refined cluster's representative passes to only one child (the other child's
+    /// lights do not hold it).
+    owners: Vec<u32>,
+}
+
+impl Scratch {
+    /// The cluster's estimate: 0 when its representative is known to be blocked, and for a
+    /// pending shadow ray the estimate as if it were visible (an upper estimate).
+    fn value(&self, c: &Cluster) -> Vec3 {
+        match self.blocked.get(c.ray as usize) {
+            _ if c.ray == NO_RAY => Vec3::ZERO,
+            Some(true) => Vec3::ZERO,
+            _ => c.estimate,
+        }
+    }
+
+    /// The sum of the cut's estimates (settled, then the heap in its array order: the same
+    /// order for the same refinements, so the same bits), summed afresh.
+    fn total(&self) -> Vec3 {
+        let mut total = Vec3::ZERO;
+        for &i in &self.settled {
+            total += self.value(&self.clusters[i as usize]);
+        }
+        for &k in self.heap.iter() {
+            total += self.value(&self.clusters[heap_slot(k) as usize]);
+        }
+        total
+    }
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// A heap key ordering clusters by bound (largest first; a bound is positive, so its bits
+/// order as it does), ties broken by the order clusters were made in (earliest first), so
+/// that the cut never depends on the heap's internals. The low 32 bits name the cluster.
+fn heap_key(bound: f32, slot: u32) -> u64 {
+    ((bound.to_bits() as u64) << 32) | (u32::MAX - slot) as u64
+}
+
+fn heap_bound(key: u64) -> f32 {
+    f32::from_bits((key >> 32) as u32)
+}
+
+fn heap_slot(key: u64) -> u32 {
+    u32::MAX - key as u32
+}
+
+/// Selects a cut through `trees` for the shading point `receiver` and returns its estimate
+/// of the reflected radiance, using the trees' representative set `set` (Walter et al. 2005,
+/// section 4.3). `term(kind, light)` gives a representative's M * G and shadow ray, `None`
+/// where M * G is exactly zero; `trace(rays, blocked)` traces a batch of those shadow rays.
+///
+/// The shadow rays go to `trace` in batches, and the cut is the one the sequential algorithm
+/// makes: clusters are refined in the order of their bounds (which do not depend on
+/// visibility) while the largest bound exceeds the threshold times an upper estimate of the
+/// total that counts every untraced representative as visible. The stop that upper estimate
+/// allows comes no later than the true stop; the pending rays are then traced, the total
+/// made exact, and refinement goes on if the exact total asks for more. Every stop is at or
+/// before the sequential algorithm's, and the last is the first where the exact total
+/// agrees: the same refinements, with their shadow rays in a few large batches (all of them
+/// in one where nothing is blocked). Which batches the rays form depends on the cut only,
+/// so that any packet width gives the same bits.
+pub fn select_cut(
+    trees: &PackedTrees,
+    receiver: &PointReceiver,
+    settings: CutSettings,
+    set: usize,
+    mut term: impl FnMut(LightKind, u32) -> Option<Term>,
+    mut trace: impl FnMut(&[ShadowRay], &mut [bool]),
+) -> (Vec3, CutStats) {
+    let mut stats = CutStats::default();
+    SCRATCH.with_borrow_mut(|s| {
+        s.heap.clear();
+        s.clusters.clear();
+        s.settled.clear();
+        s.rays.clear();
+        s.blocked.clear();
+        s.owners.clear();
+        let mut total = Vec3::ZERO;
+        // Makes the cluster of `node` of tree `t`, with the representative of its parent
+        // when it keeps it, and adds its estimate to `total`.
+        let mut visit = |s: &mut Scratch,
+                         t: usize,
+                         node: u32,
+                         shared: Option<(Vec3, f32, u32)>,
+                         stats: &mut CutStats,
+                         total: &mut Vec3| {
+            let tree = trees.by_kind[t]
+                .as_ref()
+                .expect("clusters come from existing trees");
+            stats.nodes_visited += 1;
+            let n = &tree.nodes[node as usize];
+            let bound = if n.is_leaf() {
+                0.0
+            } else {
+                let b = receiver.bound(tree.kind(), n);
+                if b == 0.0 {
+                    // Cannot contribute: no place in the cut, no shadow ray.
+                    return;
+                }
+                b
+            };
+            stats.size += 1;
+            let slot = s.clusters.len() as u32;
+            let (rep_mg, rep_clamped, ray) = shared.unwrap_or_else(|| {
+                match term(tree.kind(), tree.tree.representative(node, set)) {
+                    Some((mg, clamped, r)) => {
+                        s.rays.push(r);
+                        s.owners.push(slot);
+                        (mg, clamped, s.rays.len() as u32 - 1)
+                    }
+                    None => (Vec3::ZERO, 0.0, NO_RAY),
+                }
+            });
+            if shared.is_some() && ray != NO_RAY {
+                s.owners[ray as usize] = slot;
+            }
+            let c = Cluster {
+                rep_mg,
+                estimate: rep_mg * n.intensity,
+                rep_clamped,
+                ray,
+                tree: t as u8,
+                node,
+            };
+            *total += s.value(&c);
+            s.clusters.push(c);
+            if bound > 0.0 {
+                s.heap.push(heap_key(bound, slot));
+            } else {
+                s.settled.push(slot);
+            }
+        };
+        for (t, tree) in trees.by_kind.iter().enumerate() {
+            if let Some(tree) = tree {
+                let root = tree.nodes.len() as u32 - 1;
+                visit(s, t, root, None, &mut stats, &mut total);
+            }
+        }
+        loop {
+            while let Some(&top) = s.heap.peek() {
+                if heap_bound(top) <= settings.threshold * luminance(total)
+                    || stats.size >= settings.max_cut
+                {
+                    break;
+                }
+                s.heap.pop();
+                stats.size -= 1;
+                let parent = s.clusters[heap_slot(top) as usize];
+                total -= s.value(&parent);
+                if parent.ray != NO_RAY {
+                    // Until a child takes it over.
+                    s.owners[parent.ray as usize] = NO_RAY;
+                }
+                let tree = trees.by_kind[parent.tree as usize]
+                    .as_ref()
+                    .expect("clusters come from existing trees");
+                let parent_light = tree.tree.representative(parent.node, set);
+                for child in tree.nodes[parent.node as usize].children {
+                    let shares = tree.tree.representative(child, set) == parent_light;
+                    let shared = shares.then_some((parent.rep_mg, parent.rep_clamped, parent.ray));
+                    visit(
+                        s,
+                        parent.tree as usize,
+                        child,
+                        shared,
+                        &mut stats,
+                        &mut total,
+                    );
+                }
+            }
+            if s.blocked.len() == s.rays.len() {
+                // Every estimate exact: the stop is final.
+                break;
+            }
+            let traced = s.blocked.len();
+            s.blocked.resize(s.rays.len(), false);
+            trace(&s.rays[traced..], &mut s.blocked[traced..]);
+            stats.batches += 1;
+            // The estimates the blocked rays decide were counted as visible: take them out.
+            for ray in traced..s.rays.len() {
+                let owner = s.owners[ray];
+                if s.blocked[ray] && owner != NO_RAY {
+                    total -= s.clusters[owner as usize].estimate;
+                }
+            }
+        }
+        stats.at_max_cut = s
+            .heap
+            .peek()
+            .is_some_and(|&top| heap_bound(top) > settings.threshold * luminance(total));
+        // Summed afresh: `total` has had estimates added and taken away.
+        let radiance = s.total();
+        for slot in s
+            .settled
+            .iter()
+            .copied()
+            .chain(s.heap.iter().map(|&k| heap_slot(k)))
+        {
+            let c = &s.clusters[slot as usize];
+            if c.rep_clamped != 0.0 && !s.blocked[c.ray as usize] {
+                let tree = trees.by_kind[c.tree as usize]
+                    .as_ref()
+                    .expect("cluster's tree");
+                stats.clamped += c.rep_clamped * luminance(tree.nodes[c.node as usize].intensity);
+            }
         }
         (radiance, stats)
     })

@@ -4,11 +4,15 @@
 
 #![allow(unsafe_code)]
 
+mod clock;
 mod device;
+mod packet;
 mod ray;
 mod scene;
 
+pub use clock::{OcclusionTime, ticks};
 pub use device::Device;
+pub use packet::Tracing;
 pub use ray::{Hit, Ray, ShadowRay, offset_scale};
 pub use scene::Scene;
 

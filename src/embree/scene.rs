@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
+use super::clock;
 use super::device::Device;
 use super::ray::{Hit, Ray, ShadowRay};
 use super::sys;
@@ -15,7 +16,7 @@ const INVALID_ID: u32 = u32::MAX;
 /// A committed triangle scene: one Embree geometry holding every triangle, so that a hit's
 /// primitive id is the triangle's index in the arrays given to `new`.
 pub struct Scene {
-    raw: sys::RTCScene,
+    pub(super) raw: sys::RTCScene,
     /// Keeps the device alive for as long as the scene.
     _device: Arc<Device>,
 }
@@ -144,6 +145,11 @@ impl Scene {
 
     /// Whether `ray` is blocked by any triangle.
     pub fn occluded(&self, ray: &ShadowRay) -> bool {
+        clock::timed(|| self.occluded_untimed(ray))
+    }
+
+    /// [`Scene::occluded`], its time not counted (the caller counts it).
+    pub(super) fn occluded_untimed(&self, ray: &ShadowRay) -> bool {
         if ray.is_empty() {
             return false;
         }
@@ -171,9 +177,14 @@ impl Scene {
     /// If the two slices differ in length (a bug in the caller, never input).
     pub fn occluded_batch(&self, rays: &[ShadowRay], blocked: &mut [bool]) {
         assert_eq!(rays.len(), blocked.len(), "one answer per shadow ray");
+        clock::timed(|| self.occluded_stream(rays, blocked));
+    }
+
+    /// [`Scene::occluded_batch`], its time not counted.
+    fn occluded_stream(&self, rays: &[ShadowRay], blocked: &mut [bool]) {
         #[cfg(embree4)]
         for (ray, out) in rays.iter().zip(blocked.iter_mut()) {
-            *out = self.occluded(ray);
+            *out = self.occluded_untimed(ray);
         }
         #[cfg(not(embree4))]
         STREAM.with_borrow_mut(|stream| {
@@ -221,7 +232,7 @@ impl Drop for Scene {
 }
 
 /// An Embree ray with every field set explicitly (mask all ones: Embree 4 tests it).
-fn raw_ray(origin: Vec3, dir: Vec3, tfar: f32) -> sys::RTCRay {
+pub(super) fn raw_ray(origin: Vec3, dir: Vec3, tfar: f32) -> sys::RTCRay {
     sys::RTCRay {
         org_x: origin.x,
         org_y: origin.y,
@@ -241,7 +252,7 @@ fn raw_ray(origin: Vec3, dir: Vec3, tfar: f32) -> sys::RTCRay {
 /// `rtcInitIntersectContext` is an inline function in the header, which bindgen does not
 /// emit: this is its body.
 #[cfg(not(embree4))]
-fn intersect_context() -> sys::RTCIntersectContext {
+pub(super) fn intersect_context() -> sys::RTCIntersectContext {
     let mut context = sys::RTCIntersectContext {
         flags: sys::RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT,
         filter: None,

@@ -1,41 +1,88 @@
 //! The Lightcuts integrator (Walter et al. 2005): at each shading point, a cut through the
 //! light trees refined until every cluster's error bound is below the threshold times the
-//! estimate.
+//! estimate, its shadow rays traced in batches.
 
 use glam::Vec3;
 
 use super::Counters;
 use super::integrator::{Integrator, SampleKey};
 use super::shading::ShadingPoint;
-use crate::cuts::{CutSettings, select_cut};
-use crate::embree;
+use crate::color::luminance;
+use crate::cuts::{CutSettings, PackedTrees, select_cut, select_cut_sequential};
+use crate::embree::{self, Tracing};
 use crate::lights::LightSet;
 use crate::lighttree::LightTrees;
 
 /// Lightcuts over per-type light trees.
 pub struct Lightcuts<'a> {
     /// The lights the trees index.
-    pub lights: &'a LightSet,
+    lights: &'a LightSet,
     /// One tree per light type present.
-    pub trees: &'a LightTrees,
+    trees: &'a LightTrees,
+    /// The trees in the form the cut reads.
+    packed: PackedTrees<'a>,
     /// Answers the shadow rays.
-    pub rays: &'a embree::Scene,
+    rays: &'a embree::Scene,
     /// Threshold and maximum cut size.
-    pub settings: CutSettings,
+    settings: CutSettings,
+    /// How the cut's shadow rays go to Embree.
+    tracing: Tracing,
+    /// The cut before batches, one shadow ray at a time (kept until their benchmark is
+    /// committed).
+    sequential: bool,
+}
+
+impl<'a> Lightcuts<'a> {
+    /// Lightcuts over `trees` (of `lights`), its shadow rays answered by `rays` as `tracing`
+    /// says; `sequential` selects the cut before batches.
+    pub fn new(
+        lights: &'a LightSet,
+        trees: &'a LightTrees,
+        rays: &'a embree::Scene,
+        settings: CutSettings,
+        tracing: Tracing,
+        sequential: bool,
+    ) -> Lightcuts<'a> {
+        Lightcuts {
+            lights,
+            trees,
+            packed: PackedTrees::new(trees),
+            rays,
+            settings,
+            tracing,
+            sequential,
+        }
+    }
 }
 
 impl Integrator for Lightcuts<'_> {
     fn radiance(&self, sp: &ShadingPoint, key: SampleKey, counters: &mut Counters) -> Vec3 {
-        let mut shadow_rays = 0;
         // Each eye ray of a pixel has its own representatives, so that their errors average.
-        let (radiance, cut) = select_cut(
-            self.trees,
-            &sp.receiver(),
-            self.settings,
-            key.sample as usize,
-            |kind, light| sp.visible_term(self.lights, self.rays, kind, light, &mut shadow_rays),
-        );
-        counters.shadow_rays += shadow_rays;
+        let set = key.sample as usize;
+        let (radiance, cut) = if self.sequential {
+            let mut shadow_rays = 0;
+            let r = select_cut_sequential(self.trees, &sp.receiver(), self.settings, set, {
+                |kind, light| sp.visible_term(self.lights, self.rays, kind, light, &mut shadow_rays)
+            });
+            counters.shadow_rays += shadow_rays;
+            r
+        } else {
+            let receiver = sp.point_receiver();
+            select_cut(
+                &self.packed,
+                &receiver,
+                self.settings,
+                set,
+                |kind, light| {
+                    sp.term(self.lights, kind, light)
+                        .map(|t| (t.mg, luminance(t.clamped), t.ray))
+                },
+                |rays, blocked| {
+                    counters.shadow_rays += rays.len() as u64;
+                    self.rays.occluded_by(self.tracing, rays, blocked)
+                },
+            )
+        };
         counters.clamped_luminance += cut.clamped as f64;
         counters.record_cut(cut.size as u64, cut.nodes_visited as u64, cut.at_max_cut);
         radiance

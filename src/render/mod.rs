@@ -37,6 +37,7 @@ pub use stats::{Counters, IndirectReport, RenderStats, Seconds};
 pub use swz94::Swz94;
 pub use ward91::Ward91;
 
+use crate::embree::{OcclusionTime, Tracing, ticks};
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelSamples};
 use crate::sampling::{Rng, Stream};
@@ -73,6 +74,10 @@ pub struct RenderOptions {
     pub threads: usize,
     /// The pixels.
     pub selection: Selection,
+    /// How batches of shadow rays go to Embree ([`Tracing::Single`]: `--no-batch`).
+    pub tracing: Tracing,
+    /// Lightcuts' cut before batches (kept until their benchmark is committed).
+    pub sequential_cut: bool,
 }
 
 impl RenderOptions {
@@ -84,6 +89,8 @@ impl RenderOptions {
             seed: 1,
             threads: 0,
             selection,
+            tracing: Tracing::default(),
+            sequential_cut: false,
         }
     }
 }
@@ -120,6 +127,11 @@ pub struct RenderOutput {
     pub counters: Counters,
     /// Seconds spent rendering.
     pub seconds: f64,
+    /// Seconds spent inside Embree's occlusion calls, summed over threads (a measurement:
+    /// not part of `counters`, which are the same for every run).
+    pub shadow_ray_seconds: f64,
+    /// Embree occlusion calls: one per shadow ray traced alone, one per batch.
+    pub occlusion_calls: u64,
     /// Threads used.
     pub threads: usize,
 }
@@ -198,13 +210,15 @@ pub fn render_observed(
     let camera = prepared.scene.camera();
     let integrator = integrator(prepared, options);
 
-    let start = Instant::now();
-    let chunks: Vec<(Vec<PixelValue>, Counters)> = pool.install(|| {
+    let (start, start_ticks) = (Instant::now(), ticks());
+    let chunks: Vec<(Vec<PixelValue>, Counters, OcclusionTime)> = pool.install(|| {
         pixels
             .par_chunks(CHUNK)
             .map(|chunk| {
                 let mut counters = Counters::default();
                 let mut points = Vec::new();
+                // A chunk runs on one thread: its Embree time is that thread's growth.
+                let occlusion = OcclusionTime::now();
                 let values = chunk
                     .iter()
                     .map(|&xy| {
@@ -219,18 +233,23 @@ pub fn render_observed(
                         )
                     })
                     .collect();
+                let spent = OcclusionTime::now().since(occlusion);
                 progress(chunk.len() as u64);
-                (values, counters)
+                (values, counters, spent)
             })
             .collect()
     });
     let seconds = start.elapsed().as_secs_f64();
+    let seconds_per_tick = seconds / ticks().wrapping_sub(start_ticks).max(1) as f64;
 
     let mut counters = Counters::default();
     let mut values = Vec::with_capacity(pixels.len());
     let mut cut_sizes = Vec::with_capacity(pixels.len());
     let mut at_max_cut = Vec::with_capacity(pixels.len());
-    for (v, c) in chunks {
+    let mut occlusion = OcclusionTime::default();
+    for (v, c, o) in chunks {
+        occlusion.ticks += o.ticks;
+        occlusion.calls += o.calls;
         for (value, cut, at_max) in v {
             values.push(value);
             cut_sizes.push(cut);
@@ -266,6 +285,8 @@ pub fn render_observed(
         at_max_cut,
         counters,
         seconds,
+        shadow_ray_seconds: occlusion.ticks as f64 * seconds_per_tick,
+        occlusion_calls: occlusion.calls,
         threads: pool.current_num_threads(),
     })
 }
@@ -281,12 +302,14 @@ fn integrator<'a>(
             lights: &prepared.lights,
             rays: &prepared.rays,
         })),
-        MethodSettings::Lightcuts(settings) => Box::new(PerPoint(Lightcuts {
-            lights: &prepared.lights,
-            trees: prepared.trees(),
-            rays: &prepared.rays,
+        MethodSettings::Lightcuts(settings) => Box::new(PerPoint(Lightcuts::new(
+            &prepared.lights,
+            prepared.trees(),
+            &prepared.rays,
             settings,
-        })),
+            options.tracing,
+            options.sequential_cut,
+        ))),
         MethodSettings::Mdlc(settings) => Box::new(Mdlc {
             lights: &prepared.lights,
             trees: prepared.trees(),

@@ -4,7 +4,7 @@
 use glam::Vec3;
 
 use crate::color::luminance;
-use crate::cuts::Receiver;
+use crate::cuts::{PointReceiver, Receiver};
 use crate::embree;
 use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
@@ -81,6 +81,11 @@ impl<'a> ShadingPoint<'a> {
     /// The receiver the bounds see: this one point.
     pub fn receiver(&self) -> Receiver<'a> {
         Receiver::point(self.p, self.n, self.wo, self.material, self.kd)
+    }
+
+    /// The receiver the lightcut at this point sees (its frames computed once per cut).
+    pub fn point_receiver(&self) -> PointReceiver<'a> {
+        PointReceiver::new(self.p, self.n, self.wo, self.material, self.kd)
     }
 
     /// M * G of light `index` of `kind` in `lights`.

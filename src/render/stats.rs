@@ -74,6 +74,9 @@ pub struct Seconds {
     pub bvh: f64,
     /// Rendering the pixels.
     pub render: f64,
+    /// Inside Embree's occlusion calls, summed over the rendering threads (so at most
+    /// `render` times the threads): the share of the render spent tracing shadow rays.
+    pub shadow_rays: f64,
     /// From start to finish, writing included.
     pub total: f64,
 }
@@ -134,6 +137,10 @@ pub struct RenderStats {
     pub shadow_rays_per_eye_ray: f64,
     /// Shadow rays per second of render time.
     pub shadow_rays_per_second: f64,
+    /// How shadow rays went to Embree: `single` (`--no-batch`) or `packets of N`.
+    pub tracing: String,
+    /// Shadow rays per Embree occlusion call.
+    pub shadow_rays_per_call: f64,
     /// Mean clusters in a cut (brute force and ward91: the number of lights; power and
     /// light-bvh: the samples; swz94: the important lights plus the samples). A cut is a
     /// shading point's, or for mdlc a pixel's, counted in pairs of clusters.

@@ -1,0 +1,191 @@
+//! Lightcuts' shadow rays in batches: the batched cut makes the refinements of the
+//! sequential algorithm (checked against a plain implementation of it here), and the image
+//! has the same bits for every packet width, for single rays (`--no-batch`) and for one and
+//! two threads.
+
+mod common;
+
+use std::collections::BinaryHeap;
+
+use common::{cornell, room};
+use glam::{Vec2, Vec3};
+use lightcuts::color::luminance;
+use lightcuts::cuts::{CutSettings, PackedTrees, select_cut};
+use lightcuts::embree::Tracing;
+use lightcuts::lighttree::LightKind;
+use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, ShadingPoint, render};
+use lightcuts::scene::{Camera, Method};
+
+fn bits(prepared: &Prepared, tracing: Tracing, threads: usize) -> Vec<u32> {
+    let options = RenderOptions {
+        threads,
+        tracing,
+        ..RenderOptions::new(Method::Lightcuts, Selection::Full)
+    };
+    let output = render(prepared, &options).unwrap();
+    let Pixels::Image(image) = output.pixels else {
+        panic!("a full frame")
+    };
+    image.pixels.iter().flatten().map(|x| x.to_bits()).collect()
+}
+
+#[test]
+fn every_packet_width_single_rays_and_thread_count_give_the_same_bits() {
+    for prepared in [cornell(40, 30), room(24, 18, 3000)] {
+        let reference = bits(&prepared, Tracing::Single, 1);
+        assert!(reference.iter().any(|&b| f32::from_bits(b) > 0.0));
+        for tracing in Tracing::ALL {
+            for threads in [1, 2] {
+                assert!(
+                    bits(&prepared, tracing, threads) == reference,
+                    "{tracing} on {threads} threads"
+                );
+            }
+        }
+    }
+}
+
+/// The sequential cut of Walter et al. 2005, section 4.3, written plainly: refine the
+/// largest bound while it exceeds the threshold times the exact estimate, tracing each new
+/// representative's shadow ray at once. Returns the estimate and the cut size.
+fn sequential_cut(
+    prepared: &Prepared,
+    packed: &PackedTrees,
+    sp: &ShadingPoint,
+    settings: CutSettings,
+) -> (Vec3, u32) {
+    let receiver = sp.point_receiver();
+    let value = |t: usize, light: u32| -> Vec3 {
+        let kind = packed.by_kind[t].as_ref().unwrap().kind();
+        match sp.term(&prepared.lights, kind, light) {
+            Some(term) if !prepared.rays.occluded(&term.ray) => term.mg,
+            _ => Vec3::ZERO,
+        }
+    };
+    // (bound bits, tree, node, M * G * V of the representative)
+    let mut heap = BinaryHeap::new();
+    let mut settled = Vec3::ZERO;
+    let mut size = 0u32;
+    let mut total = Vec3::ZERO;
+    let visit = |heap: &mut BinaryHeap<(u32, usize, u32, [u32; 3])>,
+                 t: usize,
+                 node: u32,
+                 rep: Vec3,
+                 size: &mut u32,
+                 total: &mut Vec3,
+                 settled: &mut Vec3| {
+        let tree = packed.by_kind[t].as_ref().unwrap();
+        let n = &tree.nodes[node as usize];
+        let bound = if n.is_leaf() {
+            0.0
+        } else {
+            receiver.bound(tree.kind(), n)
+        };
+        if !n.is_leaf() && bound == 0.0 {
+            return;
+        }
+        *size += 1;
+        *total += rep * n.intensity;
+        if bound > 0.0 {
+            heap.push((bound.to_bits(), t, node, rep.to_array().map(f32::to_bits)));
+        } else {
+            *settled += rep * n.intensity;
+        }
+    };
+    for t in 0..3 {
+        if let Some(tree) = &packed.by_kind[t] {
+            let root = tree.nodes.len() as u32 - 1;
+            let rep = value(t, tree.tree.representative(root, 0));
+            visit(&mut heap, t, root, rep, &mut size, &mut total, &mut settled);
+        }
+    }
+    while let Some(&(bound, t, node, rep)) = heap.peek() {
+        if f32::from_bits(bound) <= settings.threshold * luminance(total)
+            || size >= settings.max_cut
+        {
+            break;
+        }
+        heap.pop();
+        size -= 1;
+        let tree = packed.by_kind[t].as_ref().unwrap();
+        let rep = Vec3::from_array(rep.map(f32::from_bits));
+        total -= rep * tree.nodes[node as usize].intensity;
+        let parent_light = tree.tree.representative(node, 0);
+        for child in tree.nodes[node as usize].children {
+            let light = tree.tree.representative(child, 0);
+            let rep = if light == parent_light {
+                rep
+            } else {
+                value(t, light)
+            };
+            visit(
+                &mut heap,
+                t,
+                child,
+                rep,
+                &mut size,
+                &mut total,
+                &mut settled,
+            );
+        }
+    }
+    let mut radiance = settled;
+    for &(_, t, node, rep) in heap.iter() {
+        let n = &packed.by_kind[t].as_ref().unwrap().nodes[node as usize];
+        radiance += Vec3::from_array(rep.map(f32::from_bits)) * n.intensity;
+    }
+    (radiance, size)
+}
+
+#[test]
+fn the_batched_cut_refines_as_the_sequential_cut_does() {
+    let prepared = room(32, 24, 5000);
+    let trees = prepared.trees();
+    let packed = PackedTrees::new(trees);
+    let camera: Camera = prepared.scene.camera();
+    let film = prepared.scene.film;
+    let settings = CutSettings::default();
+    let (mut points, mut shadowed, mut batches) = (0, 0, 0u32);
+    for y in 0..film.height {
+        for x in 0..film.width {
+            let eye = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            let Some(hit) = prepared.rays.intersect(&eye) else {
+                continue;
+            };
+            let sp = ShadingPoint::new(&prepared.scene, &eye, &hit);
+            let receiver = sp.point_receiver();
+            let mut any_blocked = false;
+            let (batched, stats) = select_cut(
+                &packed,
+                &receiver,
+                settings,
+                0,
+                |kind: LightKind, light| {
+                    sp.term(&prepared.lights, kind, light)
+                        .map(|t| (t.mg, luminance(t.clamped), t.ray))
+                },
+                |rays, blocked| {
+                    prepared.rays.occluded_by(Tracing::Single, rays, blocked);
+                    any_blocked |= blocked.iter().any(|&b| b);
+                },
+            );
+            let (sequential, size) = sequential_cut(&prepared, &packed, &sp, settings);
+            assert_eq!(stats.size, size, "cut size at pixel ({x}, {y})");
+            let scale = luminance(sequential).max(1e-30);
+            assert!(
+                (batched - sequential).abs().max_element() <= 1e-5 * scale,
+                "pixel ({x}, {y}): batched {batched} against sequential {sequential}"
+            );
+            points += 1;
+            shadowed += any_blocked as u32;
+            batches += stats.batches;
+        }
+    }
+    eprintln!("{points} points, {shadowed} with a blocked representative, {batches} batches");
+    // The room's furniture shadows many points: the batches resumed refinement there.
+    assert!(
+        points > 500 && shadowed > points / 10,
+        "{points} points, {shadowed} shadowed"
+    );
+    assert!(batches > points, "{batches} batches at {points} points");
+}
