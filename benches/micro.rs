@@ -14,7 +14,7 @@ use std::sync::Arc;
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use lightcuts::cuts::{
-    CutSettings, PackedTrees, PointReceiver, Receiver, cluster_bound, select_cut,
+    CutSettings, PackedNode, PackedTrees, PointReceiver, Receiver, cluster_bound, select_cut,
     select_cut_sequential,
 };
 use lightcuts::embree::{self, ShadowRay, Tracing};
@@ -81,10 +81,7 @@ fn bounds_and_cut(c: &mut Criterion) {
     let node = &tree.nodes[node_index];
     let packed = PackedTrees::new(&trees);
     let point = PointReceiver::new(x, n, Vec3::new(0.0, 0.6, -0.8), &material, material.kd);
-    let packed_node = &packed.by_kind[LightKind::Oriented as usize]
-        .as_ref()
-        .expect("packed oriented tree")
-        .nodes[node_index];
+    let packed_node = &PackedNode::new(node);
     c.bench_function("bound: one oriented cluster at a point", |b| {
         b.iter(|| cluster_bound(LightKind::Oriented, black_box(&receiver), black_box(node)))
     });

@@ -10,7 +10,7 @@ use std::collections::BinaryHeap;
 use common::{cornell, room};
 use glam::{Vec2, Vec3};
 use lightcuts::color::luminance;
-use lightcuts::cuts::{CutSettings, PackedTrees, select_cut};
+use lightcuts::cuts::{CutSettings, PackedNode, PackedTrees, select_cut};
 use lightcuts::embree::Tracing;
 use lightcuts::lighttree::LightKind;
 use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, ShadingPoint, render};
@@ -62,44 +62,56 @@ fn sequential_cut(
             _ => Vec3::ZERO,
         }
     };
-    // (bound bits, tree, node, M * G * V of the representative)
-    let mut heap = BinaryHeap::new();
+    // (bound bits, tree, node, its children, M * G * V of the representative)
+    type Entry = (u32, usize, u32, [u32; 2], [u32; 3]);
+    let mut heap: BinaryHeap<Entry> = BinaryHeap::new();
     let mut settled = Vec3::ZERO;
     let mut size = 0u32;
     let mut total = Vec3::ZERO;
-    let visit = |heap: &mut BinaryHeap<(u32, usize, u32, [u32; 3])>,
+    let visit = |heap: &mut BinaryHeap<Entry>,
                  t: usize,
                  node: u32,
+                 n: &PackedNode,
                  rep: Vec3,
                  size: &mut u32,
                  total: &mut Vec3,
                  settled: &mut Vec3| {
-        let tree = packed.by_kind[t].as_ref().unwrap();
-        let n = &tree.nodes[node as usize];
+        let kind = packed.by_kind[t].as_ref().unwrap().kind();
         let bound = if n.is_leaf() {
             0.0
         } else {
-            receiver.bound(tree.kind(), n)
+            receiver.bound(kind, n)
         };
         if !n.is_leaf() && bound == 0.0 {
             return;
         }
         *size += 1;
-        *total += rep * n.intensity;
+        *total += rep * Vec3::from(n.intensity);
         if bound > 0.0 {
-            heap.push((bound.to_bits(), t, node, rep.to_array().map(f32::to_bits)));
+            let rep = rep.to_array().map(f32::to_bits);
+            heap.push((bound.to_bits(), t, node, n.children, rep));
         } else {
-            *settled += rep * n.intensity;
+            *settled += rep * Vec3::from(n.intensity);
         }
     };
     for t in 0..3 {
         if let Some(tree) = &packed.by_kind[t] {
-            let root = tree.nodes.len() as u32 - 1;
-            let rep = value(t, tree.tree.representative(root, 0));
-            visit(&mut heap, t, root, rep, &mut size, &mut total, &mut settled);
+            let rep = value(t, tree.tree.representative(tree.root_id, 0));
+            let (root, n) = (tree.root_id, &tree.root);
+            visit(
+                &mut heap,
+                t,
+                root,
+                n,
+                rep,
+                &mut size,
+                &mut total,
+                &mut settled,
+            );
         }
     }
-    while let Some(&(bound, t, node, rep)) = heap.peek() {
+    let intensity = |t: usize, node: u32| node_intensity(packed, t, node);
+    while let Some(&(bound, t, node, children, rep)) = heap.peek() {
         if f32::from_bits(bound) <= settings.threshold * luminance(total)
             || size >= settings.max_cut
         {
@@ -109,9 +121,9 @@ fn sequential_cut(
         size -= 1;
         let tree = packed.by_kind[t].as_ref().unwrap();
         let rep = Vec3::from_array(rep.map(f32::from_bits));
-        total -= rep * tree.nodes[node as usize].intensity;
+        total -= rep * intensity(t, node);
         let parent_light = tree.tree.representative(node, 0);
-        for child in tree.nodes[node as usize].children {
+        for (&child, n) in children.iter().zip(tree.children(node)) {
             let light = tree.tree.representative(child, 0);
             let rep = if light == parent_light {
                 rep
@@ -122,6 +134,7 @@ fn sequential_cut(
                 &mut heap,
                 t,
                 child,
+                n,
                 rep,
                 &mut size,
                 &mut total,
@@ -130,11 +143,15 @@ fn sequential_cut(
         }
     }
     let mut radiance = settled;
-    for &(_, t, node, rep) in heap.iter() {
-        let n = &packed.by_kind[t].as_ref().unwrap().nodes[node as usize];
-        radiance += Vec3::from_array(rep.map(f32::from_bits)) * n.intensity;
+    for &(_, t, node, _, rep) in heap.iter() {
+        radiance += Vec3::from_array(rep.map(f32::from_bits)) * intensity(t, node);
     }
     (radiance, size)
+}
+
+/// The total intensity of `node` of tree `t`, from the tree itself.
+fn node_intensity(packed: &PackedTrees, t: usize, node: u32) -> Vec3 {
+    packed.by_kind[t].as_ref().unwrap().tree.nodes[node as usize].intensity
 }
 
 #[test]

@@ -8,7 +8,7 @@
 
 use std::f32::consts::PI;
 
-use glam::Vec3;
+use glam::{Mat3A, Vec2, Vec3, Vec3A};
 
 use crate::color::luminance;
 use crate::lighttree::{LightKind, Node};
@@ -44,18 +44,15 @@ impl<'a> Receiver<'a> {
     }
 }
 
-/// A cone of directions with what its bounds use computed once: an orthonormal frame whose
-/// third axis is the cone's axis, and the cosine and sine of its half-angle. The cut at a
-/// shading point builds one per light-tree node (the emitters' normals) and one for the
-/// point's normal, instead of one per bound.
+/// A cone of directions with what its bounds use computed once: the rotation into a frame
+/// whose third axis is the cone's axis (as a matrix, so that rotating a vector is three
+/// SIMD multiply-adds), and the cosine and sine of its half-angle. The cut at a shading
+/// point builds one per light-tree node (the emitters' normals) and one for the point's
+/// normal, instead of one per bound.
 #[derive(Clone, Copy, Debug)]
 pub struct ConeFrame {
-    /// First axis of the frame, perpendicular to the cone's axis.
-    x: Vec3,
-    /// Second axis of the frame.
-    y: Vec3,
-    /// The cone's axis.
-    z: Vec3,
+    /// Rows: the frame's first axis, its second, the cone's axis.
+    rotation: Mat3A,
     /// Half-angle, radians.
     half_angle: f32,
     /// cos of the half-angle.
@@ -67,33 +64,33 @@ pub struct ConeFrame {
 impl ConeFrame {
     /// The frame of `cone`.
     pub fn new(cone: Cone) -> ConeFrame {
-        let z = cone.axis;
+        let z = Vec3A::from(cone.axis);
         let x = z.any_orthonormal_vector();
         let (sin, cos) = cone.half_angle.sin_cos();
         ConeFrame {
-            x,
-            y: z.cross(x),
-            z,
+            rotation: Mat3A::from_cols(x, z.cross(x), z).transpose(),
             half_angle: cone.half_angle,
             cos,
             sin,
         }
     }
 
-    /// A point in this frame.
-    pub fn rotate(&self, v: Vec3) -> Vec3 {
-        Vec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+    /// A vector in this frame.
+    pub fn rotate(&self, v: Vec3A) -> Vec3A {
+        self.rotation * v
+    }
+
+    /// The elementwise magnitudes of the rotation: [`rotate_half`](Self::rotate_half)'s
+    /// matrix, for a caller that rotates many boxes.
+    pub fn abs_rotation(&self) -> Mat3A {
+        abs(self.rotation)
     }
 
     /// The half-extent, in this frame, of the rotation of a box of half-extent `half`:
     /// |u| . h along each frame axis u (exact for the box's bounds, cheaper than its eight
     /// corners).
-    pub fn rotate_half(&self, half: Vec3) -> Vec3 {
-        Vec3::new(
-            half.dot(self.x.abs()),
-            half.dot(self.y.abs()),
-            half.dot(self.z.abs()),
-        )
+    pub fn rotate_half(&self, half: Vec3A) -> Vec3A {
+        self.abs_rotation() * half
     }
 
     /// Upper bound of max(0, cos(angle(a, v))) over unit axes a in the cone and vectors v in
@@ -104,9 +101,9 @@ impl ConeFrame {
     /// half-angle beta lowers the angle by at most beta: cos(acos(c) - beta), which is 1 for
     /// c >= cos beta and otherwise c cos beta + sqrt(1 - c^2) sin beta by the angle-addition
     /// formula, so that neither acos nor cos is needed.
-    pub fn cos_bound(&self, mid: Vec3, half: Vec3, eps: f32) -> f32 {
+    pub fn cos_bound(&self, mid: Vec3A, half: Vec3A, eps: f32) -> f32 {
         let (lo, hi) = (mid - half - eps, mid + half + eps);
-        if lo.cmple(Vec3::ZERO).all() && hi.cmpge(Vec3::ZERO).all() {
+        if lo.cmple(Vec3A::ZERO).all() && hi.cmpge(Vec3A::ZERO).all() {
             return 1.0;
         }
         let c = max_signed_cos(lo, hi);
@@ -134,8 +131,13 @@ impl ConeFrame {
             return 1.0;
         }
         let (c, h) = (v.centre(), (v.max - v.min) * 0.5);
-        self.cos_bound(self.rotate(c), self.rotate_half(h), rotation_eps(v))
+        self.cos_bound(self.rotate(c.into()), self.rotate_half(h.into()), rotation_eps(v))
     }
+}
+
+/// The elementwise magnitudes of `m`.
+fn abs(m: Mat3A) -> Mat3A {
+    Mat3A::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs())
 }
 
 /// Cones narrower than this (radians) are bounded by the Lipschitz rule in
@@ -151,24 +153,18 @@ fn rotation_eps(v: Aabb) -> f32 {
 /// The largest cos(angle(z, v)) for v in a box given in a frame where z is the third axis,
 /// signed (negative when every v is more than 90 degrees from z). The box must not contain
 /// the origin.
-fn max_signed_cos(lo: Vec3, hi: Vec3) -> f32 {
-    let min_abs = |a: f32, b: f32| {
-        if a <= 0.0 && b >= 0.0 {
-            0.0
-        } else {
-            a.abs().min(b.abs())
-        }
-    };
-    let max_abs = |a: f32, b: f32| a.abs().max(b.abs());
+fn max_signed_cos(lo: Vec3A, hi: Vec3A) -> f32 {
+    // Per lateral axis, the smallest |x| over [lo, hi] (0 where the range holds 0) and the
+    // largest, written without branches: the cut evaluates this for every node it visits,
+    // and the signs vary from node to node, so branches would mispredict.
+    let (lo2, hi2) = (lo.truncate(), hi.truncate());
+    let min_abs = lo2.max(-hi2).max(Vec2::ZERO);
+    let max_abs = lo2.abs().max(hi2.abs());
     let z = hi.z;
     // z / |v| grows with z and, for z > 0, falls as the lateral part grows; for z <= 0 it is
     // nearest 0 with the largest lateral part.
-    let lateral2 = if z > 0.0 {
-        min_abs(lo.x, hi.x).powi(2) + min_abs(lo.y, hi.y).powi(2)
-    } else {
-        max_abs(lo.x, hi.x).powi(2) + max_abs(lo.y, hi.y).powi(2)
-    };
-    let len = (z * z + lateral2).sqrt();
+    let lateral = if z > 0.0 { min_abs } else { max_abs };
+    let len = (z * z + lateral.length_squared()).sqrt();
     if len > 0.0 {
         (z / len).clamp(-1.0, 1.0)
     } else {
@@ -206,8 +202,8 @@ pub fn unit_box(v: Aabb) -> Aabb {
         let (j, k) = ((i + 1) % 3, (i + 2) % 3);
         let lateral = |z_lo: f32, z_hi: f32| {
             max_signed_cos(
-                Vec3::new(v.min[j], v.min[k], z_lo),
-                Vec3::new(v.max[j], v.max[k], z_hi),
+                Vec3A::new(v.min[j], v.min[k], z_lo),
+                Vec3A::new(v.max[j], v.max[k], z_hi),
             )
         };
         out.max[i] = lateral(v.min[i], v.max[i]);

@@ -7,7 +7,7 @@ use std::collections::BinaryHeap;
 use glam::Vec3;
 
 use super::bounds::{Receiver, cluster_bound};
-use super::packed::PackedTrees;
+use super::packed::{PackedNode, PackedTrees};
 use super::point::PointReceiver;
 use crate::color::luminance;
 use crate::embree::ShadowRay;
@@ -222,12 +222,17 @@ struct Cluster {
     estimate: Vec3,
     /// The luminance of M * G that clamping took from the representative.
     rep_clamped: f32,
+    /// `rep_clamped` times the luminance of the cluster's intensity: the estimate of what
+    /// clamping took from the cluster, if the representative is visible.
+    clamped: f32,
     /// The representative's shadow ray (an index into the cut's rays), or [`NO_RAY`].
     ray: u32,
     /// Which tree, in [`LightKind`] order.
     tree: u8,
     /// The node.
     node: u32,
+    /// Its children ([`LEAF`](super::LEAF) for a light).
+    children: [u32; 2],
 }
 
 /// A cut's working memory, kept per thread between shading points so that the steady state
@@ -327,30 +332,19 @@ pub fn select_cut(
         s.blocked.clear();
         s.owners.clear();
         let mut total = Vec3::ZERO;
-        // Makes the cluster of `node` of tree `t`, with the representative of its parent
-        // when it keeps it, and adds its estimate to `total`.
+        // Makes the cluster of `node` (tree `t`, its packed record `n` and bound `bound`),
+        // with the representative of its parent when it keeps it, and adds its estimate to
+        // `total`.
         let mut visit = |s: &mut Scratch,
                          t: usize,
                          node: u32,
+                         n: &PackedNode,
+                         bound: f32,
                          shared: Option<(Vec3, f32, u32)>,
-                         stats: &mut CutStats,
                          total: &mut Vec3| {
             let tree = trees.by_kind[t]
                 .as_ref()
                 .expect("clusters come from existing trees");
-            stats.nodes_visited += 1;
-            let n = &tree.nodes[node as usize];
-            let bound = if n.is_leaf() {
-                0.0
-            } else {
-                let b = receiver.bound(tree.kind(), n);
-                if b == 0.0 {
-                    // Cannot contribute: no place in the cut, no shadow ray.
-                    return;
-                }
-                b
-            };
-            stats.size += 1;
             let slot = s.clusters.len() as u32;
             let (rep_mg, rep_clamped, ray) = shared.unwrap_or_else(|| {
                 match term(tree.kind(), tree.tree.representative(node, set)) {
@@ -367,11 +361,17 @@ pub fn select_cut(
             }
             let c = Cluster {
                 rep_mg,
-                estimate: rep_mg * n.intensity,
+                estimate: rep_mg * Vec3::from(n.intensity),
                 rep_clamped,
+                clamped: if rep_clamped == 0.0 {
+                    0.0
+                } else {
+                    rep_clamped * luminance(n.intensity.into())
+                },
                 ray,
                 tree: t as u8,
                 node,
+                children: n.children,
             };
             *total += s.value(&c);
             s.clusters.push(c);
@@ -381,10 +381,25 @@ pub fn select_cut(
                 s.settled.push(slot);
             }
         };
+        // The bound of a node (0 for a light, which is exact); `None` when the cluster cannot
+        // contribute, so that it takes no place in the cut and no shadow ray.
+        let bound_of = |kind: LightKind, n: &PackedNode, stats: &mut CutStats| {
+            stats.nodes_visited += 1;
+            if n.is_leaf() {
+                stats.size += 1;
+                return Some(0.0);
+            }
+            let b = receiver.bound(kind, n);
+            (b > 0.0).then(|| {
+                stats.size += 1;
+                b
+            })
+        };
         for (t, tree) in trees.by_kind.iter().enumerate() {
-            if let Some(tree) = tree {
-                let root = tree.nodes.len() as u32 - 1;
-                visit(s, t, root, None, &mut stats, &mut total);
+            if let Some(tree) = tree
+                && let Some(bound) = bound_of(tree.kind(), &tree.root, &mut stats)
+            {
+                visit(s, t, tree.root_id, &tree.root, bound, None, &mut total);
             }
         }
         loop {
@@ -402,21 +417,20 @@ pub fn select_cut(
                     // Until a child takes it over.
                     s.owners[parent.ray as usize] = NO_RAY;
                 }
-                let tree = trees.by_kind[parent.tree as usize]
+                let t = parent.tree as usize;
+                let tree = trees.by_kind[t]
                     .as_ref()
                     .expect("clusters come from existing trees");
+                let pair = tree.children(parent.node);
+                let bounds = pair
+                    .each_ref()
+                    .map(|n| bound_of(tree.kind(), n, &mut stats));
                 let parent_light = tree.tree.representative(parent.node, set);
-                for child in tree.nodes[parent.node as usize].children {
+                for ((&child, n), bound) in parent.children.iter().zip(pair).zip(bounds) {
+                    let Some(bound) = bound else { continue };
                     let shares = tree.tree.representative(child, set) == parent_light;
                     let shared = shares.then_some((parent.rep_mg, parent.rep_clamped, parent.ray));
-                    visit(
-                        s,
-                        parent.tree as usize,
-                        child,
-                        shared,
-                        &mut stats,
-                        &mut total,
-                    );
+                    visit(s, t, child, n, bound, shared, &mut total);
                 }
             }
             if s.blocked.len() == s.rays.len() {
@@ -448,11 +462,8 @@ pub fn select_cut(
             .chain(s.heap.iter().map(|&k| heap_slot(k)))
         {
             let c = &s.clusters[slot as usize];
-            if c.rep_clamped != 0.0 && !s.blocked[c.ray as usize] {
-                let tree = trees.by_kind[c.tree as usize]
-                    .as_ref()
-                    .expect("cluster's tree");
-                stats.clamped += c.rep_clamped * luminance(tree.nodes[c.node as usize].intensity);
+            if c.clamped != 0.0 && !s.blocked[c.ray as usize] {
+                stats.clamped += c.clamped;
             }
         }
         (radiance, stats)

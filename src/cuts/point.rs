@@ -6,7 +6,7 @@
 
 use std::f32::consts::FRAC_1_PI;
 
-use glam::Vec3;
+use glam::{Mat3A, Vec3, Vec3A};
 
 use super::bounds::{ConeFrame, Receiver, material_bound};
 use super::packed::PackedNode;
@@ -21,28 +21,36 @@ pub struct PointReceiver<'a> {
     /// The point as a general receiver (for the Ward lobe's bound, which has no fast path).
     receiver: Receiver<'a>,
     /// Position.
-    p: Vec3,
-    /// The frame of the normal.
-    normal: ConeFrame,
-    /// The frame of the mirror direction of the view about the normal (Phong lobes).
-    mirror: Option<ConeFrame>,
+    p: Vec3A,
+    /// Diffuse reflectance (texture applied).
+    kd: Vec3A,
+    /// The frame of the normal, and the magnitudes of its rotation.
+    normal: (ConeFrame, Mat3A),
+    /// The frame of the mirror direction of the view about the normal (Phong lobes), and the
+    /// magnitudes of its rotation.
+    mirror: Option<(ConeFrame, Mat3A)>,
 }
 
 impl<'a> PointReceiver<'a> {
     /// The shading point at `p` with unit normal `n` and unit direction `wo` toward the
     /// viewer, of `material` with diffuse reflectance `kd` (texture applied).
     pub fn new(p: Vec3, n: Vec3, wo: Vec3, material: &'a Material, kd: Vec3) -> PointReceiver<'a> {
+        let frame = |axis: Vec3| {
+            let f = ConeFrame::new(Cone::of(axis));
+            (f, f.abs_rotation())
+        };
         let mirror = match material.lobe {
             Lobe::Phong { .. } => {
                 let m = (2.0 * n.dot(wo) * n - wo).normalize_or_zero();
-                (m != Vec3::ZERO).then(|| ConeFrame::new(Cone::of(m)))
+                (m != Vec3::ZERO).then(|| frame(m))
             }
             _ => None,
         };
         PointReceiver {
             receiver: Receiver::point(p, n, wo, material, kd),
-            p,
-            normal: ConeFrame::new(Cone::of(n)),
+            p: p.into(),
+            kd: kd.into(),
+            normal: frame(n),
             mirror,
         }
     }
@@ -55,23 +63,22 @@ impl<'a> PointReceiver<'a> {
         let g = match kind {
             LightKind::Directional => 1.0,
             LightKind::Omni => {
-                let d2 = distance_squared(p, node.bbox);
+                let d2 = node.distance_squared(p);
                 if d2 > 0.0 { 1.0 / d2 } else { f32::INFINITY }
             }
             LightKind::Oriented => {
                 // The emitters' cosine toward the point: directions from the box to p.
-                let cos = if node.bbox.contains(p) {
+                let cos = if node.contains(p) {
                     1.0
                 } else {
                     let from = p - node.centre;
-                    let eps = (from.abs() + node.half).max_element() * 8.0 * f32::EPSILON;
                     node.cone
-                        .cos_bound(node.cone.rotate(from), node.cone_half, eps)
+                        .cos_bound(node.cone.rotate(from), node.cone_half, eps(from, node.half))
                 };
                 if cos == 0.0 {
                     return 0.0;
                 }
-                let d2 = distance_squared(p, node.bbox).max(node.clamp_distance_squared);
+                let d2 = node.distance_squared(p).max(node.clamp_distance_squared);
                 if d2 > 0.0 { cos / d2 } else { f32::INFINITY }
             }
         };
@@ -80,55 +87,57 @@ impl<'a> PointReceiver<'a> {
         }
         let m = self.material_bound(kind, node);
         // A channel without intensity contributes nothing, even where M has no finite bound.
-        let mi = Vec3::select(
-            node.intensity.cmpgt(Vec3::ZERO),
+        let mi = Vec3A::select(
+            node.intensity.cmpgt(Vec3A::ZERO),
             m * node.intensity,
-            Vec3::ZERO,
+            Vec3A::ZERO,
         );
         if mi.max_element() == 0.0 {
             return 0.0;
         }
-        luminance(mi) * g
+        luminance(mi.into()) * g
     }
 
     /// Upper bound of M over the directions from the point toward the node's lights.
-    fn material_bound(&self, kind: LightKind, node: &PackedNode) -> Vec3 {
+    fn material_bound(&self, kind: LightKind, node: &PackedNode) -> Vec3A {
         let (centre, inside) = match kind {
-            LightKind::Omni | LightKind::Oriented => {
-                (node.centre - self.p, node.bbox.contains(self.p))
-            }
+            LightKind::Omni | LightKind::Oriented => (node.centre - self.p, node.contains(self.p)),
             // Toward a directional light: the opposite of its travel direction.
-            LightKind::Directional => (-node.centre, node.bbox.contains(Vec3::ZERO)),
+            LightKind::Directional => (-node.centre, node.contains(Vec3A::ZERO)),
         };
         let material = self.receiver.material;
         if let Lobe::Ward { .. } = material.lobe {
+            let bbox = node.bbox();
             let toward = match kind {
-                LightKind::Omni | LightKind::Oriented => node.bbox.minus(Aabb::point(self.p)),
+                LightKind::Omni | LightKind::Oriented => bbox.minus(Aabb::point(self.p.into())),
                 LightKind::Directional => Aabb {
-                    min: -node.bbox.max,
-                    max: -node.bbox.min,
+                    min: -bbox.max,
+                    max: -bbox.min,
                 },
             };
-            return material_bound(&self.receiver, toward);
+            return material_bound(&self.receiver, toward).into();
         }
-        let eps = (centre.abs() + node.half).max_element() * 8.0 * f32::EPSILON;
-        let cos_in = |frame: &ConeFrame| {
+        let eps = eps(centre, node.half);
+        let cos_in = |(frame, abs): &(ConeFrame, Mat3A)| {
             if inside {
                 1.0
             } else {
-                frame.cos_bound(frame.rotate(centre), frame.rotate_half(node.half), eps)
+                frame.cos_bound(frame.rotate(centre), *abs * node.half, eps)
             }
         };
         let cos_i = cos_in(&self.normal);
         if cos_i == 0.0 {
-            return Vec3::ZERO;
+            return Vec3A::ZERO;
         }
-        let diffuse = self.receiver.kd * (cos_i * FRAC_1_PI);
+        let diffuse = self.kd * (cos_i * FRAC_1_PI);
         match material.lobe {
             Lobe::Phong { ks, exponent } => {
                 let norm = (exponent + 2.0) * (0.5 * FRAC_1_PI);
+                let ks = Vec3A::from(ks);
                 match &self.mirror {
-                    Some(mirror) => diffuse + ks * (norm * cos_in(mirror).powf(exponent) * cos_i),
+                    Some(mirror) => {
+                        diffuse + ks * (norm * cos_in(mirror).powf(exponent) * cos_i)
+                    }
                     None => diffuse + ks * (norm * cos_i),
                 }
             }
@@ -137,8 +146,8 @@ impl<'a> PointReceiver<'a> {
     }
 }
 
-/// Squared distance from `p` to the box `b` (0 inside it).
-fn distance_squared(p: Vec3, b: Aabb) -> f32 {
-    let gap = (b.min - p).max(p - b.max).max(Vec3::ZERO);
-    gap.length_squared()
+/// The rounding error of rotating the box of centre `centre` and half-extent `half`: a few
+/// float ulps of its largest coordinate (see `bounds::rotation_eps`).
+fn eps(centre: Vec3A, half: Vec3A) -> f32 {
+    (centre.abs() + half).max_element() * 8.0 * f32::EPSILON
 }
