@@ -82,11 +82,12 @@ pub struct RenderArgs {
     /// size, with its scale).
     #[arg(long, value_name = "NAME=FILE.png", value_parser = parse_aov)]
     pub aov: Vec<(Aov, PathBuf)>,
-    /// Trace lightcuts' shadow rays one at a time instead of in packets (the same image: for
-    /// measuring what the packets gain)
+    /// Trace lightcuts' shadow rays one per Embree call (the default in scenes of more than
+    /// 4,096 triangles; packets of 8 below)
     #[arg(long, conflicts_with = "packet")]
     pub no_batch: bool,
-    /// Shadow rays per Embree packet: 4, 8 or 16 [default: 8]
+    /// Trace lightcuts' shadow rays in Embree packets of N (4, 8 or 16): the same image;
+    /// faster on tiny scenes like the Cornell box, slower on large ones
     #[arg(long, value_name = "N", value_parser = parse_packet)]
     pub packet: Option<Tracing>,
     /// The cut before shadow-ray batches (temporary: kept until their benchmark is committed)
@@ -297,7 +298,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         shadow_rays: c.shadow_rays,
         shadow_rays_per_eye_ray: c.shadow_rays as f64 / c.eye_rays.max(1) as f64,
         shadow_rays_per_second: c.shadow_rays as f64 / output.seconds.max(1e-9),
-        tracing: options.tracing.to_string(),
+        tracing: prepared.rays.resolve(options.tracing).to_string(),
         shadow_rays_per_call: c.shadow_rays as f64 / output.occlusion_calls.max(1) as f64,
         avg_cut_size: c.cut_nodes as f64 / c.cuts.max(1) as f64,
         max_cut_size: c.max_cut,

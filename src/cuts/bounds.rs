@@ -131,7 +131,11 @@ impl ConeFrame {
             return 1.0;
         }
         let (c, h) = (v.centre(), (v.max - v.min) * 0.5);
-        self.cos_bound(self.rotate(c.into()), self.rotate_half(h.into()), rotation_eps(v))
+        self.cos_bound(
+            self.rotate(c.into()),
+            self.rotate_half(h.into()),
+            rotation_eps(v),
+        )
     }
 }
 

@@ -69,7 +69,10 @@ impl PackedNode {
 
     /// Squared distance from `p` to the box (0 in or on it).
     pub fn distance_squared(&self, p: Vec3A) -> f32 {
-        (self.min - p).max(p - self.max).max(Vec3A::ZERO).length_squared()
+        (self.min - p)
+            .max(p - self.max)
+            .max(Vec3A::ZERO)
+            .length_squared()
     }
 
     /// Whether the node is a light.

@@ -72,8 +72,11 @@ impl<'a> PointReceiver<'a> {
                     1.0
                 } else {
                     let from = p - node.centre;
-                    node.cone
-                        .cos_bound(node.cone.rotate(from), node.cone_half, eps(from, node.half))
+                    node.cone.cos_bound(
+                        node.cone.rotate(from),
+                        node.cone_half,
+                        eps(from, node.half),
+                    )
                 };
                 if cos == 0.0 {
                     return 0.0;
@@ -135,9 +138,7 @@ impl<'a> PointReceiver<'a> {
                 let norm = (exponent + 2.0) * (0.5 * FRAC_1_PI);
                 let ks = Vec3A::from(ks);
                 match &self.mirror {
-                    Some(mirror) => {
-                        diffuse + ks * (norm * cos_in(mirror).powf(exponent) * cos_i)
-                    }
+                    Some(mirror) => diffuse + ks * (norm * cos_in(mirror).powf(exponent) * cos_i),
                     None => diffuse + ks * (norm * cos_i),
                 }
             }

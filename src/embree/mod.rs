@@ -12,7 +12,7 @@ mod scene;
 
 pub use clock::{OcclusionTime, ticks};
 pub use device::Device;
-pub use packet::Tracing;
+pub use packet::{AUTO_PACKET_TRIANGLES, Tracing};
 pub use ray::{Hit, Ray, ShadowRay, offset_scale};
 pub use scene::Scene;
 

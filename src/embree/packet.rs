@@ -8,24 +8,33 @@ use super::ray::ShadowRay;
 use super::scene::{Scene, raw_ray};
 use super::sys;
 
+/// Scenes of at most this many triangles trace [`Tracing::Auto`] batches in packets of 8,
+/// larger ones one ray at a time. Lightcuts' batches go from one point to clusters all over
+/// the scene, and Embree traverses packets of such divergent rays slower than single rays
+/// except in a tiny BVH: packets halve the Embree time of the 32-triangle Cornell box, are
+/// even at 1,800 triangles and 10% to 70% slower from 13,000 triangles up (docs/benchmarks.md,
+/// "Shadow-ray batches").
+pub const AUTO_PACKET_TRIANGLES: usize = 4096;
+
 /// How a batch of shadow rays goes to Embree.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Tracing {
-    /// One `rtcOccluded1` per ray (`--no-batch`): the reference the batches are measured
-    /// against.
+    /// Packets of 8 in scenes of at most [`AUTO_PACKET_TRIANGLES`] triangles, single rays in
+    /// larger ones: the faster of the two on every scene measured.
+    #[default]
+    Auto,
+    /// One `rtcOccluded1` per ray (`--no-batch`).
     Single,
     /// Packets of 4 rays.
     Packet4,
-    /// Packets of 8 rays: the fastest on lightcuts' cuts (docs/benchmarks.md, "Shadow-ray
-    /// packets").
-    #[default]
+    /// Packets of 8 rays.
     Packet8,
     /// Packets of 16 rays.
     Packet16,
 }
 
 impl Tracing {
-    /// Every way, narrowest first.
+    /// Every way but [`Tracing::Auto`], narrowest first.
     pub const ALL: [Tracing; 4] = [
         Tracing::Single,
         Tracing::Packet4,
@@ -33,17 +42,18 @@ impl Tracing {
         Tracing::Packet16,
     ];
 
-    /// Rays per Embree call.
+    /// Rays per Embree call (`Auto`: at most).
     pub fn width(self) -> usize {
         match self {
             Tracing::Single => 1,
+            Tracing::Auto => 8,
             Tracing::Packet4 => 4,
             Tracing::Packet8 => 8,
             Tracing::Packet16 => 16,
         }
     }
 
-    /// The way that traces `width` rays per call, if there is one.
+    /// The way that traces `width` rays per call, if there is one (never `Auto`).
     pub fn of_width(width: usize) -> Option<Tracing> {
         Tracing::ALL.into_iter().find(|t| t.width() == width)
     }
@@ -53,6 +63,7 @@ impl std::fmt::Display for Tracing {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         match self {
             Tracing::Single => write!(f, "single"),
+            Tracing::Auto => write!(f, "auto"),
             t => write!(f, "packets of {}", t.width()),
         }
     }
@@ -121,6 +132,15 @@ packet!(occluded8, 8, RTCRay8, rtcOccluded8);
 packet!(occluded16, 16, RTCRay16, rtcOccluded16);
 
 impl Scene {
+    /// What `tracing` means in this scene: [`Tracing::Auto`] resolved by its size.
+    pub fn resolve(&self, tracing: Tracing) -> Tracing {
+        match tracing {
+            Tracing::Auto if self.triangles <= AUTO_PACKET_TRIANGLES => Tracing::Packet8,
+            Tracing::Auto => Tracing::Single,
+            t => t,
+        }
+    }
+
     /// Tests a batch of shadow rays the way `tracing` says; `blocked[i]` is set to whether
     /// `rays[i]` is occluded. Every way gives the same answers (the same watertight
     /// ray-triangle test in every kernel; tested below and in `tests/batches.rs`).
@@ -134,7 +154,9 @@ impl Scene {
 
     /// [`Scene::occluded_by`], its time not counted.
     fn occluded_untimed_by(&self, tracing: Tracing, rays: &[ShadowRay], blocked: &mut [bool]) {
+        let tracing = self.resolve(tracing);
         let packet: fn(&Scene, &[ShadowRay], &mut [bool]) = match tracing {
+            Tracing::Auto => unreachable!("resolved above"),
             Tracing::Single => {
                 for (ray, out) in rays.iter().zip(blocked.iter_mut()) {
                     *out = self.occluded_untimed(ray);

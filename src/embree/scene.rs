@@ -17,6 +17,8 @@ const INVALID_ID: u32 = u32::MAX;
 /// primitive id is the triangle's index in the arrays given to `new`.
 pub struct Scene {
     pub(super) raw: sys::RTCScene,
+    /// Triangles in the scene.
+    pub(super) triangles: usize,
     /// Keeps the device alive for as long as the scene.
     _device: Arc<Device>,
 }
@@ -43,6 +45,7 @@ impl Scene {
         device.check("rtcNewScene")?;
         let scene = Scene {
             raw,
+            triangles: triangles.len(),
             _device: device,
         };
         let device = &scene._device;

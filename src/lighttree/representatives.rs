@@ -77,7 +77,13 @@ impl Representatives {
         if i < self.leaves {
             node
         } else {
-            self.of[(i - self.leaves) * self.sets + set % self.sets]
+            // The set is almost always in range: spare the division then.
+            let set = if set < self.sets {
+                set
+            } else {
+                set % self.sets
+            };
+            self.of[(i - self.leaves) * self.sets + set]
         }
     }
 

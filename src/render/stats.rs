@@ -137,7 +137,8 @@ pub struct RenderStats {
     pub shadow_rays_per_eye_ray: f64,
     /// Shadow rays per second of render time.
     pub shadow_rays_per_second: f64,
-    /// How shadow rays went to Embree: `single` (`--no-batch`) or `packets of N`.
+    /// How lightcuts' shadow rays went to Embree: `single` (`--no-batch`, and by default in
+    /// scenes of more than 4,096 triangles) or `packets of N`.
     pub tracing: String,
     /// Shadow rays per Embree occlusion call.
     pub shadow_rays_per_call: f64,
