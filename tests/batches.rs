@@ -62,8 +62,9 @@ fn sequential_cut(
             _ => Vec3::ZERO,
         }
     };
-    // (bound bits, tree, node, its children, M * G * V of the representative)
-    type Entry = (u32, usize, u32, [u32; 2], [u32; 3]);
+    // (bound bits, tree, node, its children and their records, M * G * V of the
+    // representative)
+    type Entry = (u32, usize, u32, ([u32; 2], u32), [u32; 3]);
     let mut heap: BinaryHeap<Entry> = BinaryHeap::new();
     let mut settled = Vec3::ZERO;
     let mut size = 0u32;
@@ -89,7 +90,7 @@ fn sequential_cut(
         *total += rep * Vec3::from(n.intensity);
         if bound > 0.0 {
             let rep = rep.to_array().map(f32::to_bits);
-            heap.push((bound.to_bits(), t, node, n.children, rep));
+            heap.push((bound.to_bits(), t, node, (n.children, n.pair), rep));
         } else {
             *settled += rep * Vec3::from(n.intensity);
         }
@@ -111,7 +112,7 @@ fn sequential_cut(
         }
     }
     let intensity = |t: usize, node: u32| node_intensity(packed, t, node);
-    while let Some(&(bound, t, node, children, rep)) = heap.peek() {
+    while let Some(&(bound, t, node, (children, pair), rep)) = heap.peek() {
         if f32::from_bits(bound) <= settings.threshold * luminance(total)
             || size >= settings.max_cut
         {
@@ -123,7 +124,7 @@ fn sequential_cut(
         let rep = Vec3::from_array(rep.map(f32::from_bits));
         total -= rep * intensity(t, node);
         let parent_light = tree.tree.representative(node, 0);
-        for (&child, n) in children.iter().zip(tree.children(node)) {
+        for (&child, n) in children.iter().zip(tree.pair(pair)) {
             let light = tree.tree.representative(child, 0);
             let rep = if light == parent_light {
                 rep

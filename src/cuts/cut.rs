@@ -233,6 +233,8 @@ struct Cluster {
     node: u32,
     /// Its children ([`LEAF`](super::LEAF) for a light).
     children: [u32; 2],
+    /// Where their records are ([`PackedNode::pair`]).
+    pair: u32,
 }
 
 /// A cut's working memory, kept per thread between shading points so that the steady state
@@ -372,6 +374,7 @@ pub fn select_cut(
                 tree: t as u8,
                 node,
                 children: n.children,
+                pair: n.pair,
             };
             *total += s.value(&c);
             s.clusters.push(c);
@@ -421,7 +424,7 @@ pub fn select_cut(
                 let tree = trees.by_kind[t]
                     .as_ref()
                     .expect("clusters come from existing trees");
-                let pair = tree.children(parent.node);
+                let pair = tree.pair(parent.pair);
                 let bounds = pair
                     .each_ref()
                     .map(|n| bound_of(tree.kind(), n, &mut stats));

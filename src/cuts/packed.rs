@@ -32,8 +32,10 @@ pub struct PackedNode {
     pub cone_half: Vec3A,
     /// The smallest squared clamp distance of its lights (oriented only).
     pub clamp_distance_squared: f32,
-    /// Children, or [`LEAF`].
+    /// Children (tree indices), or [`LEAF`].
     pub children: [u32; 2],
+    /// Where the children's records are in [`PackedTree::pair`] (`u32::MAX` for a leaf).
+    pub pair: u32,
 }
 
 impl PackedNode {
@@ -51,6 +53,7 @@ impl PackedNode {
             cone_half: cone.rotate_half(half),
             clamp_distance_squared: n.clamp_distance_squared,
             children: n.children.unwrap_or(LEAF),
+            pair: u32::MAX,
         }
     }
 
@@ -83,7 +86,9 @@ impl PackedNode {
 
 /// A light tree packed for the cut: the two children of every cluster side by side, so that
 /// refining a cluster reads one contiguous record of both (the tree's own order scatters
-/// siblings over the whole arena), and the tree itself for its representatives.
+/// siblings over the whole arena), the pairs in depth-first order, so that the clusters a
+/// region of the image refines (one subtree) lie together in memory; and the tree itself,
+/// for its representatives.
 #[derive(Clone, Debug)]
 pub struct PackedTree<'a> {
     /// The tree.
@@ -92,32 +97,43 @@ pub struct PackedTree<'a> {
     pub root_id: u32,
     /// The root.
     pub root: PackedNode,
-    /// The children of cluster `c` (tree index, at least `leaves`) at `pairs[c - leaves]`.
+    /// The children of every cluster, in depth-first order.
     pairs: Vec<[PackedNode; 2]>,
-    /// The tree's leaves (lights): node i < leaves is light i.
-    leaves: u32,
 }
 
 impl<'a> PackedTree<'a> {
     /// Packs `tree`.
     pub fn new(tree: &'a LightTree) -> PackedTree<'a> {
-        let leaves = tree.nodes.iter().filter(|n| n.children.is_none()).count() as u32;
-        let pairs = tree.nodes[leaves as usize..]
+        let root_id = tree.root();
+        // Depth-first (pre-order) slots of the clusters: a cluster's first child's subtree
+        // follows it, then its second's.
+        let mut slot = vec![u32::MAX; tree.nodes.len()];
+        let mut order = Vec::new();
+        let mut stack = vec![root_id];
+        while let Some(c) = stack.pop() {
+            if let Some([a, b]) = tree.nodes[c as usize].children {
+                slot[c as usize] = order.len() as u32;
+                order.push(c);
+                stack.push(b);
+                stack.push(a);
+            }
+        }
+        let pack = |i: u32| PackedNode {
+            pair: slot[i as usize],
+            ..PackedNode::new(&tree.nodes[i as usize])
+        };
+        let pairs = order
             .iter()
-            .map(|n| {
-                let [a, b] = n.children.expect("clusters follow the leaves");
-                [
-                    PackedNode::new(&tree.nodes[a as usize]),
-                    PackedNode::new(&tree.nodes[b as usize]),
-                ]
+            .map(|&c| {
+                let [a, b] = tree.nodes[c as usize].children.expect("clusters have children");
+                [pack(a), pack(b)]
             })
             .collect();
         PackedTree {
             tree,
-            root_id: tree.root(),
-            root: PackedNode::new(&tree.nodes[tree.root() as usize]),
+            root_id,
+            root: pack(root_id),
             pairs,
-            leaves,
         }
     }
 
@@ -126,11 +142,13 @@ impl<'a> PackedTree<'a> {
         self.tree.kind
     }
 
-    /// The two children of cluster `cluster` (a tree index), in the order of its `children`.
-    pub fn children(&self, cluster: u32) -> &[PackedNode; 2] {
-        &self.pairs[(cluster - self.leaves) as usize]
+    /// The two children of a cluster whose record has `pair` (see [`PackedNode::pair`]), in
+    /// the order of its `children`.
+    pub fn pair(&self, pair: u32) -> &[PackedNode; 2] {
+        &self.pairs[pair as usize]
     }
 }
+
 /// The packed trees of a scene, indexed by [`LightKind`]; a type without lights has none.
 #[derive(Clone, Debug)]
 pub struct PackedTrees<'a> {
