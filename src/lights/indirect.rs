@@ -47,7 +47,7 @@ impl IndirectSettings {
 }
 
 /// Where a point light came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum Source {
     /// A `[[light]]` entry of the scene file.
     Light,
@@ -62,7 +62,7 @@ pub enum Source {
 }
 
 /// Lights (or VPLs) counted by where they came from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub struct SourceCounts {
     /// From `[[light]]` entries.
     pub light: usize,
@@ -91,7 +91,7 @@ impl SourceCounts {
 
 /// The sources of a [`LightSet`]'s lights: each type's list is made of runs from one source,
 /// in the order they were appended.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
 pub struct Origins {
     omni: Vec<(usize, Source)>,
     oriented: Vec<(usize, Source)>,
@@ -142,7 +142,7 @@ impl Origins {
 }
 
 /// What instant radiosity made, for the statistics.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct IndirectStats {
     /// VPLs made.
     pub vpls: usize,

@@ -7,7 +7,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 /// A light radiating equally in all directions. G = 1 / d^2.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct OmniLight {
     /// Position, scene units.
     pub position: Vec3,
@@ -17,7 +17,7 @@ pub struct OmniLight {
 
 /// A cosine emitter: one sample of an area light, or a virtual point light.
 /// G = max(0, n . (x - p) / |x - p|) / |x - p|^2.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct OrientedLight {
     /// Position, scene units.
     pub position: Vec3,
@@ -32,7 +32,7 @@ pub struct OrientedLight {
 }
 
 /// A light at infinity. G = 1.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct DirectionalLight {
     /// Unit direction the light travels in.
     pub direction: Vec3,
@@ -63,7 +63,7 @@ impl DirectionalLight {
 }
 
 /// All the point lights of a scene, by type.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
 pub struct LightSet {
     /// Omni lights.
     pub omni: Vec<OmniLight>,
@@ -74,7 +74,7 @@ pub struct LightSet {
 }
 
 /// How many lights of each type, as the stats report them.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub struct LightCounts {
     /// Omni lights.
     pub omni: usize,
@@ -106,7 +106,7 @@ impl LightSet {
 }
 
 /// The three light types, as the trees and the bounds tell them apart.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum LightKind {
     /// G = 1 / d^2.
     Omni,

@@ -14,7 +14,7 @@ const PARALLEL_MERGES: usize = 4096;
 
 /// Independent sets of representatives of every cluster of a tree whose nodes are the leaves
 /// (node i < `leaves` is leaf i) then the clusters in merge order.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Representatives {
     leaves: usize,
     sets: usize,

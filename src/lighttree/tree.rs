@@ -14,7 +14,7 @@ use crate::math::{Aabb, Cone};
 use crate::sampling::{Rng, Stream};
 
 /// A node of a light tree: a light (leaf) or a cluster of lights.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Node {
     /// Total intensity of the cluster's lights, per channel (W/sr, or W/m^2 for directional).
     pub intensity: Vec3,
@@ -65,7 +65,7 @@ pub const MAX_REPRESENTATIVE_SETS: usize = 64;
 pub const ANGULAR_WEIGHT: f32 = 0.125;
 
 /// The binary tree of one light type.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct LightTree {
     /// The type of its lights.
     pub kind: LightKind,
@@ -159,7 +159,7 @@ pub struct TreeSizes {
 }
 
 /// The trees of a scene; a type without lights has none.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
 pub struct LightTrees {
     /// Omni lights.
     pub omni: Option<LightTree>,

@@ -3,7 +3,7 @@
 use glam::Vec3;
 
 /// An axis-aligned box `[min, max]`; `EMPTY` has min > max on every axis.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Aabb {
     /// Smallest corner.
     pub min: Vec3,

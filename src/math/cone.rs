@@ -10,7 +10,7 @@ use glam::Vec3;
 const NEAR_LINE: f32 = 1e-3;
 
 /// The unit vectors within `half_angle` radians of `axis`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cone {
     /// Unit axis.
     pub axis: Vec3,
