@@ -4,6 +4,8 @@
 mod bench;
 mod compare;
 mod generate;
+mod merge;
+mod prepare;
 mod render;
 mod values;
 
@@ -12,6 +14,8 @@ use clap::{Parser, Subcommand};
 pub use bench::BenchArgs;
 pub use compare::CompareArgs;
 pub use generate::GenerateArgs;
+pub use merge::MergeArgs;
+pub use prepare::PrepareArgs;
 pub use render::RenderArgs;
 
 use crate::error::Result;
@@ -31,6 +35,11 @@ pub enum Command {
     /// Render a scene to EXR (or PNG), or a pixel subset to a sparse pixel file.
     #[command(allow_negative_numbers = true)]
     Render(RenderArgs),
+    /// Make a scene's lights and light trees once, into a file that `render --prepared`
+    /// reads instead of making them (the tiles of a render farm).
+    Prepare(PrepareArgs),
+    /// Join the tiles of one render (`render --tile I/N`) into the whole frame.
+    Merge(MergeArgs),
     /// Compare an image with a reference: relative RMSE, mean and max relative error, and the
     /// fraction of pixels over a threshold.
     #[command(allow_negative_numbers = true)]
@@ -49,6 +58,8 @@ pub enum Command {
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render(args) => render::run(&args),
+        Command::Prepare(args) => prepare::run(&args),
+        Command::Merge(args) => merge::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Generate(args) => generate::run(&args),

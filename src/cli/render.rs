@@ -2,6 +2,7 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use clap::Args;
@@ -9,13 +10,14 @@ use clap::Args;
 use super::values::{finite_f32, whole};
 use crate::error::{Error, Result};
 use crate::image::{
-    Marks, Scale, check_writable, write_exr, write_false_color_marked, write_png, write_sparse,
+    Marks, RenderTag, Scale, Tile, check_writable, read_exr_tagged, write_exr_tagged,
+    write_false_color_marked, write_png, write_sparse,
 };
 use crate::render::{
     IndirectReport, Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection,
-    render_observed,
+    read_prepared, render_observed,
 };
-use crate::scene::{Method, Scene};
+use crate::scene::{Fingerprint, Method, MethodSettings, Scene};
 
 /// Arguments of `lightcuts render`.
 #[derive(Debug, Args)]
@@ -51,6 +53,19 @@ pub struct RenderArgs {
     /// Render only the region x0 <= x < x1, y0 <= y < y1 (an EXR data window of the frame).
     #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop)]
     pub crop: Option<[u32; 4]>,
+    /// Render only tile I of N (1 <= I <= N): the I-th of N even bands of whole rows, top
+    /// first, written as an EXR whose data window is the band; `lightcuts merge` joins them.
+    #[arg(long, value_name = "I/N", conflicts_with_all = ["crop", "pixels"])]
+    pub tile: Option<Tile>,
+    /// Read the lights and light trees from this file (made by `lightcuts prepare` from the
+    /// same scene files, seed and eye rays per pixel) instead of making them.
+    #[arg(long, value_name = "SCENE.prep")]
+    pub prepared: Option<PathBuf>,
+    /// If the output is already a complete EXR of this render (the same scene files,
+    /// settings, frame and tile), leave it and do nothing: a failed job array can be
+    /// resubmitted whole.
+    #[arg(long)]
+    pub skip_existing: bool,
     /// Write statistics as JSON here.
     #[arg(long, value_name = "STATS.json")]
     pub stats: Option<PathBuf>,
@@ -137,6 +152,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             args.output.display()
         )));
     }
+    if (args.tile.is_some() || args.skip_existing) && out_ext != "exr" {
+        return Err(Error::Usage(format!(
+            "{}: --tile and --skip-existing write an EXR: name the output .exr",
+            args.output.display()
+        )));
+    }
     if args.pixels.is_some() && !args.aov.is_empty() {
         return Err(Error::Usage(
             "--aov needs an image; --pixels renders scattered pixels".into(),
@@ -171,18 +192,54 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let method = integrator.method();
     let seed = args.seed.unwrap_or(scene.seed);
     scene.seed = seed;
-    let selection = match (args.pixels, args.crop) {
-        (Some(n), _) => Selection::Subset(n),
-        (None, Some([x0, y0, x1, y1])) => Selection::Crop { x0, y0, x1, y1 },
-        (None, None) => Selection::Full,
+    let selection = match (args.pixels, args.crop, args.tile) {
+        (Some(n), _, _) => Selection::Subset(n),
+        (None, Some([x0, y0, x1, y1]), _) => Selection::Crop { x0, y0, x1, y1 },
+        (None, None, Some(tile)) => {
+            let (y0, y1) = tile.rows(scene.film.height)?;
+            Selection::Crop {
+                x0: 0,
+                y0,
+                x1: scene.film.width,
+                y1,
+            }
+        }
+        (None, None, None) => Selection::Full,
     };
     // Validate the selection before the (possibly long) light conversion.
     let pixel_count = selection
         .pixels(scene.film.width, scene.film.height, seed)?
         .len();
 
+    // The scene's files are hashed for the prepared file's check and for the EXR's record
+    // of what made it; a PNG or a sparse file records nothing.
+    let fingerprint = if args.prepared.is_some() || out_ext == "exr" {
+        Some(Fingerprint::of(&scene)?)
+    } else {
+        None
+    };
+    let tag = fingerprint.as_ref().map(|f| {
+        RenderTag::new(
+            f.hex(),
+            settings_words(&integrator, seed, scene.film.spp),
+            args.tile,
+        )
+    });
+    if args.skip_existing
+        && let Some(tag) = &tag
+        && let Some(why) = complete(&args.output, tag, selection, &scene)
+    {
+        if !args.quiet {
+            eprintln!("{}: {why}; left as it is", args.output.display());
+        }
+        return Ok(());
+    }
+
     let threads = args.threads.unwrap_or(0);
-    let prepared = Prepared::new(scene, threads)?;
+    let prepared = match (&args.prepared, &fingerprint) {
+        (Some(path), Some(fingerprint)) => read_prepared(path, scene, fingerprint, threads)?,
+        _ => Prepared::new(scene, threads)?,
+    };
     // Built here so that their time is not counted as render time.
     if method.uses_trees() {
         prepared.trees();
@@ -196,9 +253,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         threads,
         selection,
     };
-    let bar = progress_bar(!args.quiet, pixel_count);
-    let output = render_observed(&prepared, &options, &|n| bar.inc(n))?;
-    bar.finish_and_clear();
+    let progress = Progress::new(!args.quiet, &args.output, pixel_count);
+    let output = render_observed(&prepared, &options, &|n| progress.advance(n))?;
+    progress.finish();
     prepared.rays.check_queries()?;
 
     match &output.pixels {
@@ -206,7 +263,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             if out_ext == "png" {
                 write_png(&args.output, image, args.exposure)?;
             } else {
-                write_exr(&args.output, image)?;
+                let entries = tag.as_ref().map(RenderTag::entries).unwrap_or_default();
+                write_exr_tagged(&args.output, image, &entries)?;
             }
             if let Some(png) = &args.png {
                 write_png(png, image, args.exposure)?;
@@ -308,19 +366,143 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// A progress bar on stderr over `total` pixels, hidden unless `wanted` and stderr is a
-/// terminal.
-fn progress_bar(wanted: bool, total: usize) -> indicatif::ProgressBar {
-    if !wanted || !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
+/// Progress on stderr: a bar on a terminal; elsewhere (a batch job's log) a line at every
+/// tenth of the pixels after the first second, with the time so far and the time left at
+/// that rate.
+enum Progress {
+    Hidden,
+    Bar(indicatif::ProgressBar),
+    Lines {
+        name: String,
+        total: u64,
+        done: AtomicU64,
+        tenths: AtomicU64,
+        start: Instant,
+    },
+}
+
+impl Progress {
+    fn new(wanted: bool, output: &Path, total: usize) -> Progress {
+        if !wanted {
+            return Progress::Hidden;
+        }
+        if !std::io::stderr().is_terminal() {
+            return Progress::Lines {
+                name: output.display().to_string(),
+                total: total as u64,
+                done: AtomicU64::new(0),
+                tenths: AtomicU64::new(0),
+                start: Instant::now(),
+            };
+        }
+        let bar = indicatif::ProgressBar::new(total as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {percent:>3}% {pos}/{len} px, {elapsed} elapsed, ETA {eta}",
+        ) {
+            bar.set_style(style);
+        }
+        Progress::Bar(bar)
     }
-    let bar = indicatif::ProgressBar::new(total as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{bar:40} {percent:>3}% {pos}/{len} px, {elapsed} elapsed, ETA {eta}",
-    ) {
-        bar.set_style(style);
+
+    /// `n` more pixels done (called from the rendering threads).
+    fn advance(&self, n: u64) {
+        match self {
+            Progress::Hidden => {}
+            Progress::Bar(bar) => bar.inc(n),
+            Progress::Lines {
+                name,
+                total,
+                done,
+                tenths,
+                start,
+            } => {
+                let done = done.fetch_add(n, Ordering::Relaxed) + n;
+                let reached = done * 10 / (*total).max(1);
+                // Only the thread that moves the count past a tenth prints it, and not in
+                // the first second: a quick render's log stays one line.
+                let elapsed = start.elapsed().as_secs_f64();
+                if tenths.fetch_max(reached, Ordering::Relaxed) < reached && elapsed >= 1.0 {
+                    let left = elapsed * (*total - done.min(*total)) as f64 / done as f64;
+                    eprintln!(
+                        "{name}: {:>3}% {done}/{total} px, {elapsed:.1} s elapsed, {left:.1} s left",
+                        reached * 10
+                    );
+                }
+            }
+        }
     }
-    bar
+
+    fn finish(&self) {
+        if let Progress::Bar(bar) = self {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// The record's `settings`: everything but the scene's files and the frame that the pixels
+/// depend on (the method's own settings only, so that a flag the method ignores does not
+/// keep tiles apart). The Embree version is in it: its intersections may differ in the
+/// last bits.
+fn settings_words(integrator: &MethodSettings, seed: u64, spp: u32) -> String {
+    let method = match *integrator {
+        MethodSettings::Brute => "method=brute".to_string(),
+        MethodSettings::Lightcuts(c) => format!(
+            "method=lightcuts threshold={} max_cut={}",
+            c.threshold, c.max_cut
+        ),
+        MethodSettings::Mdlc(c) => {
+            format!(
+                "method=mdlc threshold={} max_cut={}",
+                c.threshold, c.max_cut
+            )
+        }
+        MethodSettings::Power { samples } => format!("method=power samples={samples}"),
+        MethodSettings::LightBvh { samples } => format!("method=light-bvh samples={samples}"),
+        MethodSettings::Ward91 { fraction } => format!("method=ward91 ward_fraction={fraction}"),
+        MethodSettings::Swz94 { samples } => format!("method=swz94 samples={samples}"),
+    };
+    format!(
+        "{method} seed={seed} spp={spp} embree={}",
+        crate::embree::EMBREE_MAJOR
+    )
+}
+
+/// Why the EXR at `path` is already this render's output (`tag` over `selection` of
+/// `scene`'s frame), or `None` if it is not there, unreadable, or of another render.
+fn complete(path: &Path, tag: &RenderTag, selection: Selection, scene: &Scene) -> Option<String> {
+    if !path.exists() {
+        return None;
+    }
+    let why_not = |why: String| {
+        eprintln!("{}: {why}; rendering it again", path.display());
+        None
+    };
+    let (image, entries) = match read_exr_tagged(path) {
+        Ok(read) => read,
+        Err(e) => return why_not(format!("unreadable ({e})")),
+    };
+    let Some(found) = entries.and_then(|e| RenderTag::parse(&e).ok()) else {
+        return why_not("not a lightcuts render's EXR".into());
+    };
+    if &found != tag {
+        return why_not("made by another render (other scene, settings or tile)".into());
+    }
+    let (w, h) = (scene.film.width as usize, scene.film.height as usize);
+    let window = match selection {
+        Selection::Crop { x0, y0, x1, y1 } => (
+            x0 as usize,
+            y0 as usize,
+            (x1 - x0) as usize,
+            (y1 - y0) as usize,
+        ),
+        _ => (0, 0, w, h),
+    };
+    if (image.frame_width, image.frame_height) != (w, h)
+        || (image.x0, image.y0, image.width, image.height) != window
+    {
+        return why_not("of another frame size or region".into());
+    }
+    Some("complete".into())
 }
 
 /// `--width`, `--height` and `--spp` over the scene's `[film]`.

@@ -8,19 +8,47 @@ use super::Image;
 use crate::error::{Error, Result};
 use crate::limits::check_image_size;
 
+/// Name of the custom attribute (a string vector) in which renders record what made them
+/// ([`RenderTag`](super::RenderTag)). One attribute, not one per entry: the exr crate keeps
+/// custom attributes in a hash map and writes them in its random order, and the same render
+/// must give the same bytes.
+pub const TAG_ATTRIBUTE: &str = "lightcuts";
+
 /// Writes `image` as 32-bit float RGB, its data window at (`x0`, `y0`) of a display window the
 /// size of the full frame (so a crop sits where it belongs). Blocks are written in increasing
 /// order, not in the order the parallel compressor finishes them, so that the same image
 /// always gives the same bytes.
 pub fn write_exr(path: &Path, image: &Image) -> Result<()> {
+    write_exr_tagged(path, image, &[])
+}
+
+/// [`write_exr`] with `tag` (if not empty) in the [`TAG_ATTRIBUTE`] attribute and the
+/// program's name and version in the standard `software` attribute, written under a
+/// temporary name and renamed into place, so that no reader sees half an image.
+pub fn write_exr_tagged(path: &Path, image: &Image, tag: &[String]) -> Result<()> {
     let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
         let [r, g, b] = image.pixels[p.y() * image.width + p.x()];
         (r, g, b)
     });
-    let attributes = LayerAttributes {
+    let mut attributes = LayerAttributes {
         layer_position: Vec2(image.x0 as i32, image.y0 as i32),
         ..LayerAttributes::default()
     };
+    if !tag.is_empty() {
+        let texts = tag
+            .iter()
+            .map(|t| {
+                Text::new_or_none(t).ok_or_else(|| {
+                    Error::Internal(format!("EXR attribute text is not Latin-1: {t}"))
+                })
+            })
+            .collect::<Result<Vec<Text>>>()?;
+        attributes.software_name =
+            Some(Text::from(concat!("lightcuts ", env!("CARGO_PKG_VERSION"))));
+        attributes
+            .other
+            .insert(Text::from(TAG_ATTRIBUTE), AttributeValue::TextVector(texts));
+    }
     let layer = Layer::new(
         (image.width, image.height),
         attributes,
@@ -33,10 +61,29 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<()> {
     let mut exr_image = exr::image::Image::from_layer(layer);
     exr_image.attributes.display_window =
         IntegerBounds::new(Vec2(0, 0), Vec2(image.frame_width, image.frame_height));
-    exr_image
-        .write()
-        .to_file(path)
-        .map_err(|e| Error::Internal(format!("{}: cannot write EXR: {e}", path.display())))
+    super::write_atomically(path, |to| {
+        exr_image
+            .write()
+            .to_file(to)
+            .map_err(|e| std::io::Error::other(format!("EXR: {e}")))
+    })
+}
+
+/// Reads an EXR as [`read_exr`] does, with the entries of its [`TAG_ATTRIBUTE`] attribute
+/// (`None` if it has none: not written by a lightcuts render).
+pub fn read_exr_tagged(path: &Path) -> Result<(Image, Option<Vec<String>>)> {
+    let image = read_exr(path)?;
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
+    let tag = meta.headers.first().and_then(|h| {
+        match h.own_attributes.other.get(&Text::from(TAG_ATTRIBUTE)) {
+            Some(AttributeValue::TextVector(texts)) => {
+                Some(texts.iter().map(|t| t.to_string()).collect())
+            }
+            _ => None,
+        }
+    });
+    Ok((image, tag))
 }
 
 /// Reads the first RGB(A) layer of an EXR file (scanline or tiled, half or float; the largest

@@ -6,12 +6,14 @@ mod exr_io;
 mod falsecolor;
 mod png_out;
 mod sparse;
+mod tiles;
 
 pub use compare::{Comparison, compare, luminance_floor, relative_errors};
-pub use exr_io::{read_exr, write_exr};
+pub use exr_io::{TAG_ATTRIBUTE, read_exr, read_exr_tagged, write_exr, write_exr_tagged};
 pub use falsecolor::{MARKED, Marks, Scale, write_false_color, write_false_color_marked};
 pub use png_out::{write_png, write_rgb8};
 pub use sparse::{read_sparse, write_sparse};
+pub use tiles::{RenderTag, Tile, merge_tiles};
 
 use std::path::Path;
 
@@ -121,4 +123,25 @@ pub fn check_writable(path: &Path) -> Result<()> {
         }
         Err(e) => Err(Error::file(path, format!("cannot write output: {e}"))),
     }
+}
+
+/// Writes a file by `write` under a temporary name beside `path`, then renames it to `path`:
+/// a reader (a merge, `--skip-existing`) never finds half a file there, even when the writer
+/// was killed.
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> std::io::Result<()>,
+) -> Result<()> {
+    let name = path
+        .file_name()
+        .map_or_else(|| std::ffi::OsString::from("output"), |n| n.to_os_string());
+    let mut temporary = std::ffi::OsString::from(".");
+    temporary.push(&name);
+    temporary.push(format!(".{}.partial", std::process::id()));
+    let temporary = path.with_file_name(temporary);
+    let result = write(&temporary).and_then(|()| std::fs::rename(&temporary, path));
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        Error::Internal(format!("{}: cannot write: {e}", path.display()))
+    })
 }

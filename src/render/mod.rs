@@ -11,6 +11,7 @@ mod lightcuts;
 mod mdlc;
 mod power;
 mod prepared;
+mod prepared_file;
 mod sensor;
 mod shading;
 mod stats;
@@ -31,6 +32,10 @@ pub use lightcuts::Lightcuts;
 pub use mdlc::Mdlc;
 pub use power::{Power, PowerDistribution};
 pub use prepared::Prepared;
+pub use prepared_file::{
+    FORMAT_VERSION, MAGIC, PreparedHeader, layout_probe, read_prepared, representative_sets,
+    write_prepared,
+};
 pub use sensor::{SensorSample, eye_rays};
 pub use shading::{LightTerm, ShadingPoint, intensity, locate};
 pub use stats::{Counters, IndirectReport, RenderStats, Seconds};

@@ -95,6 +95,36 @@ impl Prepared {
         })
     }
 
+    /// A scene whose lights and trees were made elsewhere (by `lightcuts prepare`, read back
+    /// from its file): only the ray-tracing scene is built, with at most `threads` Embree
+    /// build threads (0: all cores). `lights_seconds` and the trees' build time are 0: that
+    /// work was not done here.
+    pub fn from_parts(
+        scene: Scene,
+        threads: usize,
+        lights: LightSet,
+        origins: Origins,
+        indirect: IndirectStats,
+        trees: LightTrees,
+    ) -> Result<Prepared> {
+        let start = Instant::now();
+        let device = Arc::new(embree::Device::new(threads)?);
+        let rays =
+            embree::Scene::new(device, &scene.geometry.positions, &scene.geometry.triangles)?;
+        let bvh_seconds = start.elapsed().as_secs_f64();
+        Ok(Prepared {
+            scene,
+            lights,
+            origins,
+            indirect,
+            rays,
+            lights_seconds: 0.0,
+            bvh_seconds,
+            trees: OnceLock::from((trees, 0.0)),
+            power: OnceLock::new(),
+        })
+    }
+
     /// The light trees, built on first use (one per light type present), with a
     /// representative set for each eye ray of a pixel (at most
     /// [`MAX_REPRESENTATIVE_SETS`](crate::lighttree::MAX_REPRESENTATIVE_SETS)).

@@ -3,6 +3,7 @@
 
 mod camera;
 mod file;
+mod fingerprint;
 mod geometry;
 mod material;
 mod obj;
@@ -16,6 +17,7 @@ use glam::Vec3;
 
 pub use camera::{Camera, Lens};
 pub use file::SceneFile;
+pub use fingerprint::{FileHash, Fingerprint};
 pub use geometry::Geometry;
 pub use material::{Lobe, Material};
 pub use settings::{
@@ -98,6 +100,10 @@ pub struct Scene {
     /// What the scene asks for that will not show, each naming its file (and line): MTL keys
     /// lightcuts does not read, a scene without lights. For the user; nothing depends on them.
     pub warnings: Vec<String>,
+    /// Every file the scene was made from, each once: the scene file, each OBJ with its MTL
+    /// files, the environment map, then the textures. What a scene's
+    /// [`Fingerprint`] hashes.
+    pub inputs: Vec<PathBuf>,
 }
 
 /// A radiance map around the scene and the number of directional lights it becomes.
@@ -208,10 +214,13 @@ impl Scene {
         let mut texture_paths: HashMap<PathBuf, usize> = HashMap::new();
         let mut geometry = Geometry::default();
         let mut warnings = Vec::new();
+        let mut inputs = vec![path.to_path_buf()];
         for mesh in &file.mesh {
             let section = mesh.get_ref();
             let obj_path = dir.join(&section.obj);
             let obj = obj::load_obj(&obj_path)?;
+            inputs.push(obj_path.clone());
+            inputs.extend(obj.mtl_files.iter().cloned());
             warnings.extend(obj.warnings.iter().cloned());
             // This file's material slots, resolved to scene-wide indices.
             let mut slots = Vec::with_capacity(obj.materials.len());
@@ -405,6 +414,7 @@ impl Scene {
                     ));
                 }
                 let map = LatLong::load(&dir.join(&section.exr))?;
+                inputs.push(dir.join(&section.exr));
                 Some(EnvironmentLight {
                     map: Environment::new(map, scale, rotate),
                     lights,
@@ -483,6 +493,13 @@ impl Scene {
             return Err(at(area_samples.span(), why));
         }
 
+        let mut textures_read: Vec<(usize, PathBuf)> =
+            texture_paths.into_iter().map(|(p, i)| (i, p)).collect();
+        textures_read.sort();
+        inputs.extend(textures_read.into_iter().map(|(_, p)| p));
+        let mut seen = std::collections::HashSet::new();
+        inputs.retain(|p| seen.insert(p.clone()));
+
         let mut scene = Scene {
             path: path.to_path_buf(),
             film,
@@ -499,6 +516,7 @@ impl Scene {
             sun,
             indirect,
             warnings,
+            inputs,
         };
         if scene.light_count() == 0 {
             scene.warnings.push(format!(

@@ -25,6 +25,8 @@ pub struct ObjMesh {
     pub materials: Vec<tobj::Material>,
     /// Directory that texture paths of the MTL file are relative to.
     pub mtl_dir: PathBuf,
+    /// The MTL files read, in `mtllib` order.
+    pub mtl_files: Vec<PathBuf>,
     /// For each material with a `Ke` line: the MTL file and the line, for errors about its
     /// emission found later.
     pub ke_lines: HashMap<String, (PathBuf, usize)>,
@@ -41,8 +43,10 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut ke_lines = HashMap::new();
     let mut warnings = Vec::new();
+    let mut mtl_files = Vec::new();
     for (line, name) in &mtllibs {
         let mtl = dir.join(name);
+        mtl_files.push(mtl.clone());
         let mtl_text = std::fs::read_to_string(&mtl).map_err(|e| {
             Error::at_line(
                 path,
@@ -81,6 +85,7 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
         triangle_materials: Vec::new(),
         materials,
         mtl_dir: dir,
+        mtl_files,
         ke_lines,
         warnings,
     };
