@@ -1,0 +1,436 @@
+//! Renders at scale: a prepared scene gives the same bits as making its lights and trees
+//! anew and is refused once stale; the tiles of a frame merge into the same bits as the whole
+//! frame for every method, at 1 to 16 tiles, on the bundled and the generated scenes; sets
+//! of tiles that miss or overlap are refused; `--skip-existing` leaves complete tiles alone.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::{Dir, lightcuts, stderr};
+use lightcuts::image::{Image, RenderTag, Tile, merge_tiles, read_exr};
+use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::scene::{Method, MethodSettings, Scene};
+
+const METHODS: [Method; 7] = [
+    Method::Brute,
+    Method::Lightcuts,
+    Method::Mdlc,
+    Method::Power,
+    Method::LightBvh,
+    Method::Ward91,
+    Method::Swz94,
+];
+
+fn repository(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+/// Copies the Cornell box (scene files and mesh) into `dir`, so that a test can edit it.
+fn cornell_copy(dir: &Dir) -> PathBuf {
+    for name in [
+        "scene.toml",
+        "indirect.toml",
+        "cornell-box.obj",
+        "cornell-box.mtl",
+    ] {
+        let from = repository(&format!("scenes/cornell-box/{name}"));
+        std::fs::copy(&from, dir.path(name)).expect("copy the Cornell box");
+    }
+    dir.path("indirect.toml")
+}
+
+fn ok<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> String {
+    let o = lightcuts(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stderr(&o)
+}
+
+/// Runs a command that must fail as bad input (exit 2); its stderr.
+fn refused<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> String {
+    let o = lightcuts(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+fn bytes(path: &Path) -> Vec<u8> {
+    std::fs::read(path).expect("read output")
+}
+
+const SIZE: [&str; 4] = ["--width", "24", "--height", "16"];
+
+#[test]
+fn a_prepared_scene_renders_the_same_bits_as_making_it_anew() {
+    let dir = Dir::new();
+    let scene = cornell_copy(&dir);
+    let s = scene.to_str().unwrap();
+    let prep = dir.path("cb.prep");
+    let p = prep.to_str().unwrap();
+    let err = ok(&["prepare", s, "-o", p, "--spp", "2"]);
+    assert!(err.contains("VPLs"), "{err}");
+    for method in ["lightcuts", "mdlc", "swz94"] {
+        let (fresh, read) = (dir.path("fresh.exr"), dir.path("read.exr"));
+        let common = [&SIZE[..], &["--spp", "2", "--method", method, "--quiet"]].concat();
+        ok(&[&["render", s, "-o", fresh.to_str().unwrap()], &common[..]].concat());
+        ok(&[
+            &["render", s, "-o", read.to_str().unwrap(), "--prepared", p],
+            &common[..],
+        ]
+        .concat());
+        let (a, b) = (read_exr(&fresh).unwrap(), read_exr(&read).unwrap());
+        assert_eq!(a.pixels.len(), 24 * 16);
+        assert!(a.pixels.iter().any(|p| p[0] > 0.0), "{method}: lit");
+        assert_eq!(a.pixels, b.pixels, "{method}");
+        assert_eq!(bytes(&fresh), bytes(&read), "{method}: the same file");
+    }
+}
+
+#[test]
+fn a_stale_foreign_damaged_or_mismatched_prepared_scene_is_refused() {
+    let dir = Dir::new();
+    let scene = cornell_copy(&dir);
+    let s = scene.to_str().unwrap();
+    let prep = dir.path("cb.prep");
+    let p = prep.to_str().unwrap();
+    ok(&["prepare", s, "-o", p, "--quiet"]);
+    let out = dir.path("out.exr");
+    let o = out.to_str().unwrap();
+    let render = |extra: &[&'static str]| -> Vec<String> {
+        [&["render", s, "-o", o, "--prepared", p], &SIZE[..], extra]
+            .concat()
+            .into_iter()
+            .map(String::from)
+            .collect()
+    };
+    ok(&render(&["--quiet"]));
+
+    // Another seed or eye-ray count than it was prepared with.
+    let err = refused(&render(&["--seed", "2"]));
+    assert!(err.contains("seed 1") && err.contains("--seed 2"), "{err}");
+    let err = refused(&render(&["--spp", "3"]));
+    assert!(err.contains("representative sets"), "{err}");
+    // Another scene file beside it (the same mesh: a foreign scene).
+    let other = dir.path("scene.toml");
+    let err = refused(&["render", other.to_str().unwrap(), "-o", o, "--prepared", p]);
+    assert!(
+        err.contains("cb.prep") && err.contains("stale or foreign"),
+        "{err}"
+    );
+    // Not a prepared scene at all, and one cut short.
+    let err = refused(&["render", s, "-o", o, "--prepared", s]);
+    assert!(err.contains("not a prepared scene"), "{err}");
+    let whole = bytes(&prep);
+    let cut = dir.write("cut.prep", &whole[..whole.len() - 1000]);
+    let err = refused(&["render", s, "-o", o, "--prepared", cut.to_str().unwrap()]);
+    assert!(err.contains("truncated"), "{err}");
+    let mut flipped = whole.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 1;
+    let damaged = dir.write("damaged.prep", &flipped);
+    let err = refused(&[
+        "render",
+        s,
+        "-o",
+        o,
+        "--prepared",
+        damaged.to_str().unwrap(),
+    ]);
+    assert!(err.contains("checksum"), "{err}");
+
+    // The OBJ edited after preparing: one vertex moved.
+    let obj = dir.path("cornell-box.obj");
+    let text = std::fs::read_to_string(&obj).unwrap();
+    let edited = text.replacen("\nv 552.8 0.0 0.0", "\nv 552.9 0.0 0.0", 1);
+    assert_ne!(edited, text);
+    std::fs::write(&obj, edited).unwrap();
+    let err = refused(&render(&[]));
+    assert!(err.contains("cornell-box.obj has changed"), "{err}");
+    assert!(err.contains("lightcuts prepare"), "says what to do: {err}");
+}
+
+/// Renders `selection` of `prepared` with `method` (2 threads, seed 1).
+fn pixels(prepared: &Prepared, method: Method, selection: Selection) -> Image {
+    let options = RenderOptions {
+        threads: 2,
+        ..RenderOptions::new(MethodSettings::defaults(method), selection)
+    };
+    match render(prepared, &options).expect("render").pixels {
+        Pixels::Image(image) => image,
+        Pixels::Samples(_) => unreachable!("a crop is an image"),
+    }
+}
+
+/// Every method's whole frame against its tiles merged, at 1 to 16 tiles.
+fn tiles_merge_bit_exactly(mut scene: Scene, name: &str) {
+    // Few lights and a tiny frame: every method and 136 tiles each stay quick.
+    scene.film.width = 10;
+    scene.film.height = 16;
+    scene.film.spp = 2;
+    scene.area_light_samples = scene.area_light_samples.min(300);
+    scene.indirect.vpls = scene.indirect.vpls.min(300);
+    let prepared = Prepared::new(scene, 2).unwrap();
+    let tag = RenderTag::new("scene".into(), "settings".into(), None);
+    for method in METHODS {
+        let whole = pixels(&prepared, method, Selection::Full);
+        assert!(
+            whole.pixels.iter().any(|p| p.iter().any(|&c| c > 0.0)),
+            "{name}, {method:?}: something is lit"
+        );
+        for count in 1..=16 {
+            let tiles: Vec<(PathBuf, Image, RenderTag)> = (1..=count)
+                .rev()
+                .map(|index| {
+                    let tile = Tile { index, count };
+                    let (y0, y1) = tile.rows(16).unwrap();
+                    let crop = Selection::Crop {
+                        x0: 0,
+                        y0,
+                        x1: 10,
+                        y1,
+                    };
+                    let image = pixels(&prepared, method, crop);
+                    let tag = RenderTag {
+                        tile: Some(tile),
+                        ..tag.clone()
+                    };
+                    (PathBuf::from(format!("{index}.exr")), image, tag)
+                })
+                .collect();
+            let (merged, _) = merge_tiles(&tiles).unwrap();
+            let same = merged
+                .pixels
+                .iter()
+                .zip(&whole.pixels)
+                .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits));
+            assert!(same, "{name}, {method:?}, {count} tiles");
+        }
+    }
+}
+
+#[test]
+fn tiles_of_the_bundled_scenes_merge_bit_exactly_for_every_method() {
+    for path in [
+        "scenes/cornell-box/indirect.toml",
+        "scenes/depth-of-field/scene.toml",
+    ] {
+        tiles_merge_bit_exactly(Scene::load(&repository(path)).unwrap(), path);
+    }
+}
+
+#[test]
+fn tiles_of_the_generated_scenes_merge_bit_exactly_for_every_method() {
+    for name in ["kitchen", "tableau", "grand-central"] {
+        let dir = Dir::new();
+        lightcuts::generate::generate(name, &dir.path(name), 0.002).unwrap();
+        let scene = Scene::load(&dir.path(name).join("scene.toml")).unwrap();
+        tiles_merge_bit_exactly(scene, name);
+    }
+}
+
+/// Renders tile `i` of `n` of the Cornell box with indirect light into `dir`.
+fn render_tile(scene: &str, prep: &str, out: &Path, tile: &str, extra: &[&str]) -> String {
+    ok(&[
+        &[
+            "render",
+            scene,
+            "-o",
+            out.to_str().unwrap(),
+            "--prepared",
+            prep,
+            "--tile",
+            tile,
+        ],
+        &SIZE[..],
+        extra,
+    ]
+    .concat())
+}
+
+#[test]
+fn the_command_line_merges_tiles_into_the_whole_render_and_refuses_incomplete_or_overlapping_sets()
+{
+    let dir = Dir::new();
+    let scene = cornell_copy(&dir);
+    let s = scene.to_str().unwrap();
+    let prep = dir.path("cb.prep");
+    let p = prep.to_str().unwrap();
+    ok(&["prepare", s, "-o", p, "--quiet"]);
+    let whole = dir.path("whole.exr");
+    ok(&[
+        &["render", s, "-o", whole.to_str().unwrap(), "--quiet"],
+        &SIZE[..],
+    ]
+    .concat());
+    let tiles: Vec<PathBuf> = (1..=5)
+        .map(|i| dir.path(&format!("tile-{i}.exr")))
+        .collect();
+    for (i, t) in tiles.iter().enumerate() {
+        render_tile(s, p, t, &format!("{}/5", i + 1), &["--quiet"]);
+        let image = read_exr(t).unwrap();
+        let (y0, y1) = Tile {
+            index: i as u32 + 1,
+            count: 5,
+        }
+        .rows(16)
+        .unwrap();
+        assert_eq!(
+            (
+                image.x0,
+                image.y0,
+                image.width,
+                image.height,
+                image.frame_height
+            ),
+            (0, y0 as usize, 24, (y1 - y0) as usize, 16),
+            "tile {i}'s data window is its band"
+        );
+    }
+    let names: Vec<&str> = tiles.iter().map(|t| t.to_str().unwrap()).collect();
+    let merged = dir.path("merged.exr");
+    let m = merged.to_str().unwrap();
+    ok(&[&["merge", "-o", m][..], &names].concat());
+    assert_eq!(
+        bytes(&merged),
+        bytes(&whole),
+        "the same file as the whole render"
+    );
+
+    // A tile missing: named, with its rows.
+    let err = refused(
+        &[
+            &["merge", "-o", m][..],
+            &[names[0], names[1], names[3], names[4]],
+        ]
+        .concat(),
+    );
+    assert!(
+        err.contains("1 of 5 tiles missing") && err.contains("3/5 (rows 6 to 8)"),
+        "{err}"
+    );
+    // A band rendered twice under two names: the second named with the first.
+    let copy = dir.path("copy.exr");
+    std::fs::copy(&tiles[1], &copy).unwrap();
+    let err = refused(&[&["merge", "-o", m][..], &names, &[copy.to_str().unwrap()]].concat());
+    assert!(
+        err.contains("copy.exr: overlaps") && err.contains("tile-2.exr"),
+        "{err}"
+    );
+    // A tile of other settings, of another frame size, of another tiling.
+    let other = dir.path("other.exr");
+    let o = other.to_str().unwrap();
+    render_tile(s, p, &other, "3/5", &["--quiet", "--method", "brute"]);
+    let err = refused(
+        &[
+            &["merge", "-o", m][..],
+            &[names[0], names[1], o, names[3], names[4]],
+        ]
+        .concat(),
+    );
+    assert!(
+        err.contains("other.exr: other settings") && err.contains("method=brute"),
+        "{err}"
+    );
+    ok(&[
+        "render",
+        s,
+        "-o",
+        o,
+        "--prepared",
+        p,
+        "--tile",
+        "3/5",
+        "--width",
+        "12",
+        "--height",
+        "16",
+        "--quiet",
+    ]);
+    let err = refused(
+        &[
+            &["merge", "-o", m][..],
+            &[names[0], names[1], o, names[3], names[4]],
+        ]
+        .concat(),
+    );
+    assert!(err.contains("other.exr: other frame size"), "{err}");
+    render_tile(s, p, &other, "3/4", &["--quiet"]);
+    let err = refused(&[&["merge", "-o", m][..], &[names[0], o]].concat());
+    assert!(err.contains("other.exr: other tile count"), "{err}");
+    // A tile of another scene: the direct-light Cornell box.
+    let direct = dir.path("scene.toml");
+    ok(&[
+        "render",
+        direct.to_str().unwrap(),
+        "-o",
+        o,
+        "--tile",
+        "3/5",
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--quiet",
+    ]);
+    let err = refused(
+        &[
+            &["merge", "-o", m][..],
+            &[names[0], names[1], o, names[3], names[4]],
+        ]
+        .concat(),
+    );
+    assert!(err.contains("other.exr: other scene"), "{err}");
+    // An image no render recorded.
+    common::write_constant_exr(&other, 24, 16, 1.0);
+    let err = refused(&["merge", "-o", m, o]);
+    assert!(err.contains("no lightcuts record"), "{err}");
+    // More tiles than rows.
+    let err = refused(&[&["render", s, "-o", o, "--tile", "3/17"][..], &SIZE[..]].concat());
+    assert!(err.contains("at most 16 tiles"), "{err}");
+}
+
+#[test]
+fn skip_existing_leaves_complete_tiles_and_renders_the_rest() {
+    let dir = Dir::new();
+    let scene = cornell_copy(&dir);
+    let s = scene.to_str().unwrap();
+    let prep = dir.path("cb.prep");
+    let p = prep.to_str().unwrap();
+    ok(&["prepare", s, "-o", p, "--quiet"]);
+    let tile = dir.path("tile.exr");
+    render_tile(s, p, &tile, "2/3", &["--quiet"]);
+    let rendered = bytes(&tile);
+    let modified = std::fs::metadata(&tile).unwrap().modified().unwrap();
+
+    // Complete: left as it is, not even rewritten.
+    let err = render_tile(s, p, &tile, "2/3", &["--skip-existing"]);
+    assert!(err.contains("complete; left as it is"), "{err}");
+    assert_eq!(
+        std::fs::metadata(&tile).unwrap().modified().unwrap(),
+        modified
+    );
+    // Cut short (a job killed while writing, with a writer that does not rename): rendered
+    // again, to the same bits.
+    std::fs::write(&tile, &rendered[..rendered.len() / 2]).unwrap();
+    let err = render_tile(s, p, &tile, "2/3", &["--skip-existing"]);
+    assert!(err.contains("unreadable"), "{err}");
+    assert_eq!(bytes(&tile), rendered);
+    // Of other settings or another tile: rendered again.
+    render_tile(s, p, &tile, "2/3", &["--quiet", "--method", "brute"]);
+    let err = render_tile(s, p, &tile, "2/3", &["--skip-existing"]);
+    assert!(err.contains("made by another render"), "{err}");
+    assert_eq!(bytes(&tile), rendered);
+    let err = render_tile(s, p, &tile, "1/3", &["--skip-existing"]);
+    assert!(err.contains("made by another render"), "{err}");
+    assert_ne!(bytes(&tile), rendered);
+    // No file there: rendered, and no temporary file left beside it.
+    let fresh = dir.path("fresh.exr");
+    render_tile(s, p, &fresh, "2/3", &["--skip-existing", "--quiet"]);
+    assert_eq!(bytes(&fresh), rendered);
+    let names: Vec<String> = std::fs::read_dir(dir.path("."))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(!names.iter().any(|n| n.ends_with(".partial")), "{names:?}");
+}
