@@ -312,4 +312,29 @@ mod tests {
     fn the_layout_probe_is_the_same_every_time() {
         assert_eq!(layout_probe(), layout_probe());
     }
+
+    #[test]
+    fn trees_that_do_not_fit_their_lights_are_refused() {
+        let mut lights = LightSet::default();
+        for i in 0..5 {
+            lights.omni.push(OmniLight {
+                position: Vec3::X * i as f32,
+                intensity: Vec3::ONE,
+            });
+        }
+        let trees = LightTrees::build(&lights, 1, 2);
+        assert_eq!(check_trees(&lights, &trees, 2), Ok(()));
+        assert!(check_trees(&lights, &trees, 3).is_err(), "other sets");
+        let mut fewer = lights.clone();
+        fewer.omni.pop();
+        assert!(check_trees(&fewer, &trees, 2).is_err(), "other light count");
+        let mut forward = trees.clone();
+        let root = forward.omni.as_ref().unwrap().root() as usize;
+        forward.omni.as_mut().unwrap().nodes[5].children = Some([0, root as u32]);
+        let err = check_trees(&lights, &forward, 2).unwrap_err();
+        assert_eq!(err, "node 5 of the omni tree is malformed");
+        let mut missing = trees.clone();
+        missing.omni = None;
+        assert!(check_trees(&lights, &missing, 2).is_err(), "no tree");
+    }
 }
