@@ -126,7 +126,7 @@ impl ConeFrame {
     }
 
     /// [`cos_bound`] of this cone over the box `v`.
-    fn cos_bound_box(&self, v: Aabb) -> f32 {
+    pub fn cos_bound_box(&self, v: Aabb) -> f32 {
         if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
             return 1.0;
         }

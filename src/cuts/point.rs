@@ -4,11 +4,11 @@
 //! section 4.2; notes section 2). The property tests in `bounds.rs` check it against the
 //! exact sum and against the general bound.
 
-use std::f32::consts::FRAC_1_PI;
+use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::{Mat3A, Vec3, Vec3A};
 
-use super::bounds::{ConeFrame, Receiver, material_bound};
+use super::bounds::{ConeFrame, Receiver, unit_box};
 use super::packed::PackedNode;
 use crate::color::luminance;
 use crate::lighttree::LightKind;
@@ -18,7 +18,7 @@ use crate::scene::{Lobe, Material};
 /// A shading point as the cut's bounds see it.
 #[derive(Clone, Copy, Debug)]
 pub struct PointReceiver<'a> {
-    /// The point as a general receiver (for the Ward lobe's bound, which has no fast path).
+    /// The point as a general receiver.
     receiver: Receiver<'a>,
     /// Position.
     p: Vec3A,
@@ -29,6 +29,9 @@ pub struct PointReceiver<'a> {
     /// The frame of the mirror direction of the view about the normal (Phong lobes), and the
     /// magnitudes of its rotation.
     mirror: Option<(ConeFrame, Mat3A)>,
+    /// For a Ward lobe seen from above the surface: the view direction, and the factor
+    /// 1 / (4 pi alpha^2 sqrt(cos_o)) of its bound.
+    ward: Option<(Vec3A, f32)>,
 }
 
 impl<'a> PointReceiver<'a> {
@@ -46,12 +49,20 @@ impl<'a> PointReceiver<'a> {
             }
             _ => None,
         };
+        let ward = match material.lobe {
+            Lobe::Ward { alpha, .. } if n.dot(wo) > 0.0 => Some((
+                wo.into(),
+                1.0 / (4.0 * PI * alpha * alpha * n.dot(wo).sqrt()),
+            )),
+            _ => None,
+        };
         PointReceiver {
             receiver: Receiver::point(p, n, wo, material, kd),
             p: p.into(),
             kd: kd.into(),
             normal: frame(n),
             mirror,
+            ward,
         }
     }
 
@@ -109,17 +120,6 @@ impl<'a> PointReceiver<'a> {
             LightKind::Directional => (-node.centre, node.contains(Vec3A::ZERO)),
         };
         let material = self.receiver.material;
-        if let Lobe::Ward { .. } = material.lobe {
-            let bbox = node.bbox();
-            let toward = match kind {
-                LightKind::Omni | LightKind::Oriented => bbox.minus(Aabb::point(self.p.into())),
-                LightKind::Directional => Aabb {
-                    min: -bbox.max,
-                    max: -bbox.min,
-                },
-            };
-            return material_bound(&self.receiver, toward).into();
-        }
         let eps = eps(centre, node.half);
         let cos_in = |(frame, abs): &(ConeFrame, Mat3A)| {
             if inside {
@@ -142,7 +142,44 @@ impl<'a> PointReceiver<'a> {
                     None => diffuse + ks * (norm * cos_i),
                 }
             }
-            Lobe::None | Lobe::Ward { .. } => diffuse,
+            Lobe::Ward { ks, alpha } => match self.ward {
+                // As `bounds::material_bound` with an exact view: half vectors are sums of a
+                // unit w_i (in the unit box of the directions toward the node) and w_o.
+                Some((wo, scale)) => {
+                    let units = unit_box(self.toward(kind, node));
+                    let halves = Aabb {
+                        min: (Vec3A::from(units.min) + wo).into(),
+                        max: (Vec3A::from(units.max) + wo).into(),
+                    };
+                    let cos_h = self.normal.0.cos_bound_box(halves);
+                    let lobe = if cos_h <= 0.0 {
+                        0.0
+                    } else {
+                        let cos2 = cos_h * cos_h;
+                        (-(1.0 - cos2) / (cos2 * alpha * alpha)).exp()
+                    };
+                    diffuse + Vec3A::from(ks) * (lobe * cos_i.sqrt() * scale)
+                }
+                // No specular part for a view at or below the horizon.
+                None => diffuse,
+            },
+            Lobe::None => diffuse,
+        }
+    }
+}
+
+impl PointReceiver<'_> {
+    /// The box of directions from the point toward the node's lights (unnormalised for
+    /// positional lights; for directional ones, the negated travel directions), exactly as
+    /// the general bound makes it.
+    fn toward(&self, kind: LightKind, node: &PackedNode) -> Aabb {
+        let bbox = node.bbox();
+        match kind {
+            LightKind::Omni | LightKind::Oriented => bbox.minus(Aabb::point(self.p.into())),
+            LightKind::Directional => Aabb {
+                min: -bbox.max,
+                max: -bbox.min,
+            },
         }
     }
 }
