@@ -8,7 +8,7 @@
 
 use std::f32::consts::PI;
 
-use glam::{Mat3A, Vec2, Vec3, Vec3A};
+use glam::{Mat3A, Mat4, Vec2, Vec3, Vec3A, Vec4};
 
 use crate::color::luminance;
 use crate::lighttree::{LightKind, Node};
@@ -147,6 +147,58 @@ fn abs(m: Mat3A) -> Mat3A {
 /// Cones narrower than this (radians) are bounded by the Lipschitz rule in
 /// [`ConeFrame::cos_bound`].
 const NARROW_CONE: f32 = 1e-3;
+
+/// [`ConeFrame::cos_bound`] of four cones over four boxes at once, one per lane of a SIMD
+/// vector, by the same operations in the same order (so with the same bits): the cut bounds
+/// both children of a cluster together, each with its emitters' cone and the point's normal.
+pub fn cos_bounds4(
+    cones: [&ConeFrame; 4],
+    mid: [Vec3A; 4],
+    half: [Vec3A; 4],
+    eps: [f32; 4],
+) -> Vec4 {
+    let (zero, one) = (Vec4::ZERO, Vec4::ONE);
+    let corner = |sign: f32| {
+        let c = |i: usize| (mid[i] + half[i] * sign + eps[i] * sign).extend(0.0);
+        Mat4::from_cols(c(0), c(1), c(2), c(3)).transpose()
+    };
+    // Rows of the transposes: one coordinate of the four boxes' corners.
+    let (lo, hi) = (corner(-1.0), corner(1.0));
+    let (lx, ly, lz) = (lo.x_axis, lo.y_axis, lo.z_axis);
+    let (hx, hy, hz) = (hi.x_axis, hi.y_axis, hi.z_axis);
+    let holds_origin = lx.cmple(zero)
+        & ly.cmple(zero)
+        & lz.cmple(zero)
+        & hx.cmpge(zero)
+        & hy.cmpge(zero)
+        & hz.cmpge(zero);
+    // `max_signed_cos`, lane by lane.
+    let lateral = Vec4::select(
+        hz.cmpgt(zero),
+        lx.max(-hx).max(zero),
+        lx.abs().max(hx.abs()),
+    );
+    let lateral_y = Vec4::select(
+        hz.cmpgt(zero),
+        ly.max(-hy).max(zero),
+        ly.abs().max(hy.abs()),
+    );
+    let len = (hz * hz + (lateral * lateral + lateral_y * lateral_y)).sqrt();
+    let c = Vec4::select(len.cmpgt(zero), (hz / len).clamp(-one, one), one);
+    // The cone's widening, as in `ConeFrame::cos_bound`, the later cases taking precedence.
+    let angle = Vec4::from_array(cones.map(|k| k.half_angle));
+    let (cos, sin) = (
+        Vec4::from_array(cones.map(|k| k.cos)),
+        Vec4::from_array(cones.map(|k| k.sin)),
+    );
+    let sin_c = ((one - c) * (one + c)).max(zero).sqrt();
+    let widened = ((c * cos + sin_c * sin) * (1.0 + 1e-5)).clamp(zero, one);
+    let narrow = (c + angle).clamp(zero, one);
+    let r = Vec4::select(angle.cmplt(Vec4::splat(NARROW_CONE)), narrow, widened);
+    let r = Vec4::select(c.cmpge(cos), one, r);
+    let r = Vec4::select(angle.cmpeq(zero), c.max(zero), r);
+    Vec4::select(holds_origin, one, r)
+}
 
 /// The rounding error of rotating the box `v`: a few float ulps of its largest coordinate, so
 /// that a vector exactly at 90 degrees is never rotated to just below the horizon.
@@ -683,8 +735,13 @@ mod tests {
             let count = 1 + g.0.below(6) as usize;
             let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
             let node = node_of(&lights);
-            let bound = receiver.bound(kind, &PackedNode::new(&node));
+            let packed = PackedNode::new(&node);
+            let bound = receiver.bound(kind, &packed);
             prop_assert!(!bound.is_nan() && bound >= 0.0);
+            // Two nodes bounded together in SIMD lanes: the same bits as one at a time.
+            let other = PackedNode::new(&node_of(&[light(&mut g, kind)]));
+            let pair = receiver.bound_pair(kind, &[packed, other]);
+            prop_assert_eq!(pair.map(f32::to_bits), [bound.to_bits(), receiver.bound(kind, &other).to_bits()]);
             let reference = cluster_bound(kind, &general, &node);
             prop_assert!(
                 (bound - reference).abs() <= 1e-4 * reference || bound == reference,

@@ -384,25 +384,26 @@ pub fn select_cut(
                 s.settled.push(slot);
             }
         };
-        // The bound of a node (0 for a light, which is exact); `None` when the cluster cannot
-        // contribute, so that it takes no place in the cut and no shadow ray.
-        let bound_of = |kind: LightKind, n: &PackedNode, stats: &mut CutStats| {
+        // The bound of a node given its bound `b` as a cluster (0 for a light, which is
+        // exact); `None` when the cluster cannot contribute, so that it takes no place in the
+        // cut and no shadow ray.
+        let settle = |n: &PackedNode, b: f32, stats: &mut CutStats| {
             stats.nodes_visited += 1;
             if n.is_leaf() {
                 stats.size += 1;
                 return Some(0.0);
             }
-            let b = receiver.bound(kind, n);
             (b > 0.0).then(|| {
                 stats.size += 1;
                 b
             })
         };
         for (t, tree) in trees.by_kind.iter().enumerate() {
-            if let Some(tree) = tree
-                && let Some(bound) = bound_of(tree.kind(), &tree.root, &mut stats)
-            {
-                visit(s, t, tree.root_id, &tree.root, bound, None, &mut total);
+            if let Some(tree) = tree {
+                let b = receiver.bound(tree.kind(), &tree.root);
+                if let Some(bound) = settle(&tree.root, b, &mut stats) {
+                    visit(s, t, tree.root_id, &tree.root, bound, None, &mut total);
+                }
             }
         }
         loop {
@@ -425,9 +426,12 @@ pub fn select_cut(
                     .as_ref()
                     .expect("clusters come from existing trees");
                 let pair = tree.pair(parent.pair);
-                let bounds = pair
-                    .each_ref()
-                    .map(|n| bound_of(tree.kind(), n, &mut stats));
+                let b = if pair[0].is_leaf() && pair[1].is_leaf() {
+                    [0.0; 2]
+                } else {
+                    receiver.bound_pair(tree.kind(), pair)
+                };
+                let bounds = [0, 1].map(|k| settle(&pair[k], b[k], &mut stats));
                 let parent_light = tree.tree.representative(parent.node, set);
                 for ((&child, n), bound) in parent.children.iter().zip(pair).zip(bounds) {
                     let Some(bound) = bound else { continue };

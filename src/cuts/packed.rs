@@ -125,7 +125,9 @@ impl<'a> PackedTree<'a> {
         let pairs = order
             .iter()
             .map(|&c| {
-                let [a, b] = tree.nodes[c as usize].children.expect("clusters have children");
+                let [a, b] = tree.nodes[c as usize]
+                    .children
+                    .expect("clusters have children");
                 [pack(a), pack(b)]
             })
             .collect();

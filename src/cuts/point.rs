@@ -8,7 +8,7 @@ use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::{Mat3A, Vec3, Vec3A};
 
-use super::bounds::{ConeFrame, Receiver, unit_box};
+use super::bounds::{ConeFrame, Receiver, cos_bounds4, unit_box};
 use super::packed::PackedNode;
 use crate::color::luminance;
 use crate::lighttree::LightKind;
@@ -70,6 +70,81 @@ impl<'a> PointReceiver<'a> {
     /// cluster cannot contribute. Equal to [`cluster_bound`](super::cluster_bound) of the
     /// same node to float rounding.
     pub fn bound(&self, kind: LightKind, node: &PackedNode) -> f32 {
+        let l = self.lanes(kind, node);
+        let emitter = l.cones[0].cos_bound(l.mid[0], l.half[0], l.eps[0]);
+        let normal = l.cones[1].cos_bound(l.mid[1], l.half[1], l.eps[1]);
+        self.combine(kind, node, emitter, normal)
+    }
+
+    /// [`bound`](Self::bound) of both children of a cluster, their four cosine bounds in the
+    /// lanes of one SIMD vector: the same bits as two calls, at about the cost of one.
+    pub fn bound_pair(&self, kind: LightKind, pair: &[PackedNode; 2]) -> [f32; 2] {
+        let (a, b) = (self.lanes(kind, &pair[0]), self.lanes(kind, &pair[1]));
+        let c = cos_bounds4(
+            [a.cones[0], a.cones[1], b.cones[0], b.cones[1]],
+            [a.mid[0], a.mid[1], b.mid[0], b.mid[1]],
+            [a.half[0], a.half[1], b.half[0], b.half[1]],
+            [a.eps[0], a.eps[1], b.eps[0], b.eps[1]],
+        )
+        .to_array();
+        [
+            self.combine(kind, &pair[0], c[0], c[1]),
+            self.combine(kind, &pair[1], c[2], c[3]),
+        ]
+    }
+
+    /// The two cosine bounds of a node, as boxes to hand to [`ConeFrame::cos_bound`]: the
+    /// emitters' cone over the directions from the node's box to the point (oriented lights;
+    /// for the other types a copy of the second, unused), and the point's normal over the
+    /// directions toward the node's lights.
+    fn lanes<'s>(&'s self, kind: LightKind, node: &'s PackedNode) -> Lanes<'s> {
+        let (normal, normal_abs) = &self.normal;
+        let toward = self.toward_centre(kind, node);
+        let material = (
+            normal,
+            normal.rotate(toward),
+            *normal_abs * node.half,
+            eps(toward, node.half),
+        );
+        let emitter = if kind == LightKind::Oriented {
+            let from = self.p - node.centre;
+            (
+                &node.cone,
+                node.cone.rotate(from),
+                node.cone_half,
+                eps(from, node.half),
+            )
+        } else {
+            material
+        };
+        Lanes {
+            cones: [emitter.0, material.0],
+            mid: [emitter.1, material.1],
+            half: [emitter.2, material.2],
+            eps: [emitter.3, material.3],
+        }
+    }
+
+    /// The centre of the box of directions toward the node's lights (unnormalised for
+    /// positional lights; for directional ones, the negated travel directions).
+    fn toward_centre(&self, kind: LightKind, node: &PackedNode) -> Vec3A {
+        match kind {
+            LightKind::Omni | LightKind::Oriented => node.centre - self.p,
+            LightKind::Directional => -node.centre,
+        }
+    }
+
+    /// Whether the box of directions toward the node's lights holds the zero vector (every
+    /// direction).
+    fn inside(&self, kind: LightKind, node: &PackedNode) -> bool {
+        match kind {
+            LightKind::Omni | LightKind::Oriented => node.contains(self.p),
+            LightKind::Directional => node.contains(Vec3A::ZERO),
+        }
+    }
+
+    /// The bound from the node's two cosine bounds (see [`lanes`](Self::lanes)).
+    fn combine(&self, kind: LightKind, node: &PackedNode, emitter: f32, normal: f32) -> f32 {
         let p = self.p;
         let g = match kind {
             LightKind::Directional => 1.0,
@@ -79,16 +154,7 @@ impl<'a> PointReceiver<'a> {
             }
             LightKind::Oriented => {
                 // The emitters' cosine toward the point: directions from the box to p.
-                let cos = if node.contains(p) {
-                    1.0
-                } else {
-                    let from = p - node.centre;
-                    node.cone.cos_bound(
-                        node.cone.rotate(from),
-                        node.cone_half,
-                        eps(from, node.half),
-                    )
-                };
+                let cos = if node.contains(p) { 1.0 } else { emitter };
                 if cos == 0.0 {
                     return 0.0;
                 }
@@ -99,7 +165,8 @@ impl<'a> PointReceiver<'a> {
         if g == 0.0 {
             return 0.0;
         }
-        let m = self.material_bound(kind, node);
+        let inside = self.inside(kind, node);
+        let m = self.material_bound(kind, node, if inside { 1.0 } else { normal }, inside);
         // A channel without intensity contributes nothing, even where M has no finite bound.
         let mi = Vec3A::select(
             node.intensity.cmpgt(Vec3A::ZERO),
@@ -112,23 +179,28 @@ impl<'a> PointReceiver<'a> {
         luminance(mi.into()) * g
     }
 
-    /// Upper bound of M over the directions from the point toward the node's lights.
-    fn material_bound(&self, kind: LightKind, node: &PackedNode) -> Vec3A {
-        let (centre, inside) = match kind {
-            LightKind::Omni | LightKind::Oriented => (node.centre - self.p, node.contains(self.p)),
-            // Toward a directional light: the opposite of its travel direction.
-            LightKind::Directional => (-node.centre, node.contains(Vec3A::ZERO)),
-        };
+    /// Upper bound of M over the directions from the point toward the node's lights, given
+    /// the bound `cos_i` of the cosine to the normal over them.
+    fn material_bound(
+        &self,
+        kind: LightKind,
+        node: &PackedNode,
+        cos_i: f32,
+        inside: bool,
+    ) -> Vec3A {
         let material = self.receiver.material;
-        let eps = eps(centre, node.half);
+        let centre = self.toward_centre(kind, node);
         let cos_in = |(frame, abs): &(ConeFrame, Mat3A)| {
             if inside {
                 1.0
             } else {
-                frame.cos_bound(frame.rotate(centre), *abs * node.half, eps)
+                frame.cos_bound(
+                    frame.rotate(centre),
+                    *abs * node.half,
+                    eps(centre, node.half),
+                )
             }
         };
-        let cos_i = cos_in(&self.normal);
         if cos_i == 0.0 {
             return Vec3A::ZERO;
         }
@@ -182,6 +254,14 @@ impl PointReceiver<'_> {
             },
         }
     }
+}
+
+/// A node's two cosine bounds as boxes in their cones' frames: emitters, then normal.
+struct Lanes<'s> {
+    cones: [&'s ConeFrame; 2],
+    mid: [Vec3A; 2],
+    half: [Vec3A; 2],
+    eps: [f32; 2],
 }
 
 /// The rounding error of rotating the box of centre `centre` and half-extent `half`: a few
