@@ -100,6 +100,22 @@ impl ShadowRay {
         }
     }
 
+    /// The offset origin, scene units: for tracing the ray against a few triangles outside
+    /// Embree (fernandez02's blocker lists).
+    pub fn origin(&self) -> Vec3 {
+        self.origin
+    }
+
+    /// The unit direction.
+    pub fn dir(&self) -> Vec3 {
+        self.dir
+    }
+
+    /// The length: the ray covers distances in (0, tfar), already shortened at the light.
+    pub fn tfar(&self) -> f32 {
+        self.tfar
+    }
+
     /// Whether the ray has no length (light at the surface point): never occluded.
     pub fn is_empty(&self) -> bool {
         self.tfar <= 0.0

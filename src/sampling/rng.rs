@@ -32,6 +32,10 @@ pub enum Stream {
     Lens = 12,
     /// Representatives of a pixel's gather clusters (multidimensional lightcuts).
     GatherTree = 13,
+    /// The sample points that classify each light's visibility over a region (`fernandez02`).
+    Environments = 14,
+    /// Light draws of the adaptive passes (`donikian06`).
+    Adaptive = 15,
 }
 
 /// SplitMix64 (Steele, Lea, Flood 2014): a fast generator whose output mixer also serves to
