@@ -30,7 +30,7 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Integrator, overriding `[render] method`: brute, lightcuts, mdlc, power, light-bvh,
-    /// ward91 or swz94.
+    /// ward91, swz94, fernandez02 or donikian06.
     #[arg(long, value_parser = Method::from_name)]
     pub method: Option<Method>,
     /// Image width; alone, the height follows the scene's aspect ratio.
@@ -85,7 +85,8 @@ pub struct RenderArgs {
     /// Lightcuts maximum cut size, overriding `[render] max_cut`.
     #[arg(long, value_parser = whole::<u32>)]
     pub max_cut: Option<u32>,
-    /// Lights sampled per shading point by power, light-bvh and swz94, overriding
+    /// Lights sampled per shading point by power, light-bvh and swz94, sample points per
+    /// region of fernandez02, light samples per pixel per pass of donikian06, overriding
     /// `[render] samples`.
     #[arg(long, value_name = "N", value_parser = whole::<u32>)]
     pub samples: Option<u32>,
@@ -264,7 +265,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if method.uses_trees() {
         prepared.trees();
     }
-    if matches!(method, Method::Power | Method::Swz94) {
+    if matches!(method, Method::Power | Method::Swz94 | Method::Donikian06) {
         prepared.power();
     }
     let options = RenderOptions {
@@ -489,6 +490,8 @@ fn settings_words(integrator: &MethodSettings, seed: u64, spp: u32) -> String {
         MethodSettings::LightBvh { samples } => format!("method=light-bvh samples={samples}"),
         MethodSettings::Ward91 { fraction } => format!("method=ward91 ward_fraction={fraction}"),
         MethodSettings::Swz94 { samples } => format!("method=swz94 samples={samples}"),
+        MethodSettings::Fernandez02 { samples } => format!("method=fernandez02 samples={samples}"),
+        MethodSettings::Donikian06 { samples } => format!("method=donikian06 samples={samples}"),
     };
     format!(
         "{method} seed={seed} spp={spp} embree={}",

@@ -1,10 +1,13 @@
 //! Rendering: eye rays over the selected pixels, in parallel chunks on rayon, each hit shaded
 //! by an integrator: brute force (the reference), Lightcuts, or one of the baselines it is
-//! measured against (`power`, `light-bvh`, `ward91`, `swz94`). Every pixel's value depends
-//! only on the seed and the pixel, never on the thread that rendered it.
+//! measured against (`power`, `light-bvh`, `ward91`, `swz94`, `fernandez02`, `donikian06`).
+//! Every pixel's value depends only on the seed and the pixel, never on the thread that
+//! rendered it.
 
 mod batch;
 mod brute;
+mod donikian06;
+mod fernandez02;
 mod integrator;
 mod light_bvh;
 mod lightcuts;
@@ -24,6 +27,8 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 pub use brute::Brute;
+pub use donikian06::Donikian06;
+pub use fernandez02::Fernandez02;
 pub use integrator::{
     GatherPoint, Integrator, PerPoint, Pixel, PixelIntegrator, PixelKey, SampleKey,
 };
@@ -349,6 +354,21 @@ fn integrator<'a>(
             samples,
             seed,
         ))),
+        MethodSettings::Fernandez02 { samples } => Box::new(PerPoint(Fernandez02::new(
+            &prepared.scene,
+            &prepared.lights,
+            &prepared.rays,
+            samples,
+            seed,
+        ))),
+        MethodSettings::Donikian06 { samples } => Box::new(Donikian06::new(
+            &prepared.scene,
+            &prepared.lights,
+            prepared.power(),
+            &prepared.rays,
+            samples,
+            seed,
+        )),
     }
 }
 

@@ -38,11 +38,17 @@ pub enum Method {
     /// Shirley, Wang and Zimmerman (1994): important lights per region, the rest sampled.
     #[serde(rename = "swz94")]
     Swz94,
+    /// Fernandez, Bala and Greenberg (2002): per-region visibility classes and blocker lists.
+    #[serde(rename = "fernandez02")]
+    Fernandez02,
+    /// Donikian et al. (2006): iterative adaptive sampling per image block.
+    #[serde(rename = "donikian06")]
+    Donikian06,
 }
 
 impl Method {
     /// Every method, in the order the documentation lists them.
-    pub const ALL: [Method; 7] = [
+    pub const ALL: [Method; 9] = [
         Method::Brute,
         Method::Lightcuts,
         Method::Mdlc,
@@ -50,6 +56,8 @@ impl Method {
         Method::LightBvh,
         Method::Ward91,
         Method::Swz94,
+        Method::Fernandez02,
+        Method::Donikian06,
     ];
 
     /// The name used in scene files, the CLI and the stats.
@@ -62,6 +70,8 @@ impl Method {
             Method::LightBvh => "light-bvh",
             Method::Ward91 => "ward91",
             Method::Swz94 => "swz94",
+            Method::Fernandez02 => "fernandez02",
+            Method::Donikian06 => "donikian06",
         }
     }
 
@@ -143,7 +153,8 @@ pub struct Settings {
     pub threshold: Given<f32>,
     /// Lightcuts: clusters per shading point; mdlc: pairs per pixel.
     pub max_cut: Given<i64>,
-    /// Power, light-bvh, swz94: lights drawn per shading point.
+    /// Power, light-bvh, swz94: lights drawn per shading point; fernandez02: sample points
+    /// per region; donikian06: light samples per pixel per pass.
     pub samples: Given<i64>,
     /// Ward91: the untested share of the unoccluded total.
     pub ward_fraction: Given<f32>,
@@ -198,6 +209,16 @@ pub enum MethodSettings {
         /// important when its share of a region's light exceeds 1 / samples.
         samples: u32,
     },
+    /// Local illumination environments per region.
+    Fernandez02 {
+        /// Sample points per region classifying the lights' visibility, at least 1.
+        samples: u32,
+    },
+    /// Iterative adaptive sampling.
+    Donikian06 {
+        /// Light samples per pixel per pass, at least 1.
+        samples: u32,
+    },
 }
 
 impl MethodSettings {
@@ -221,6 +242,8 @@ impl MethodSettings {
             MethodSettings::LightBvh { .. } => Method::LightBvh,
             MethodSettings::Ward91 { .. } => Method::Ward91,
             MethodSettings::Swz94 { .. } => Method::Swz94,
+            MethodSettings::Fernandez02 { .. } => Method::Fernandez02,
+            MethodSettings::Donikian06 { .. } => Method::Donikian06,
         }
     }
 
@@ -232,12 +255,14 @@ impl MethodSettings {
         }
     }
 
-    /// The samples of power, light-bvh and swz94.
+    /// The samples of power, light-bvh, swz94, fernandez02 and donikian06.
     pub fn samples(&self) -> Option<u32> {
         match *self {
             MethodSettings::Power { samples }
             | MethodSettings::LightBvh { samples }
-            | MethodSettings::Swz94 { samples } => Some(samples),
+            | MethodSettings::Swz94 { samples }
+            | MethodSettings::Fernandez02 { samples }
+            | MethodSettings::Donikian06 { samples } => Some(samples),
             _ => None,
         }
     }
@@ -291,6 +316,8 @@ impl Settings {
             Method::LightBvh => MethodSettings::LightBvh { samples },
             Method::Ward91 => MethodSettings::Ward91 { fraction },
             Method::Swz94 => MethodSettings::Swz94 { samples },
+            Method::Fernandez02 => MethodSettings::Fernandez02 { samples },
+            Method::Donikian06 => MethodSettings::Donikian06 { samples },
         })
     }
 }
