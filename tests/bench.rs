@@ -36,11 +36,21 @@ fn bench_writes_the_table_the_json_and_a_plot() {
         "ward91 0.3",
         "ward91 0.03",
         "swz94 16",
+        "fernandez02 4",
+        "donikian06 256",
     ] {
         assert!(md.contains(&format!("| {label} |")), "{label}: {md}");
     }
     // Lightcuts at 0.02 against each baseline.
-    for method in ["mdlc", "power", "light-bvh", "ward91", "swz94"] {
+    for method in [
+        "mdlc",
+        "power",
+        "light-bvh",
+        "ward91",
+        "swz94",
+        "fernandez02",
+        "donikian06",
+    ] {
         assert!(md.contains(&format!("| {method} | ")), "{md}");
     }
     let json: serde_json::Value =
@@ -50,7 +60,7 @@ fn bench_writes_the_table_the_json_and_a_plot() {
     assert_eq!(scene["pixels"], 60);
     assert_eq!(scene["lights"], 4608);
     let rows = scene["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 32);
+    assert_eq!(rows.len(), 40);
     let rmse = |label: &str| {
         rows.iter()
             .find(|r| r["label"] == label)
@@ -63,7 +73,9 @@ fn bench_writes_the_table_the_json_and_a_plot() {
     assert!(rmse("mdlc 0.002") <= rmse("mdlc 0.05"));
     assert!(rmse("power 256") < rmse("power 1"));
     assert!(rmse("light-bvh 64") < rmse("light-bvh 1"));
-    assert_eq!(scene["lightcuts_002_versus"].as_array().unwrap().len(), 5);
+    assert!(rmse("fernandez02 256") < rmse("fernandez02 4"));
+    assert!(rmse("donikian06 256") < rmse("donikian06 4"));
+    assert_eq!(scene["lightcuts_002_versus"].as_array().unwrap().len(), 7);
     // Brute force's shadow rays: every light that can contribute, under 4,608 per eye ray.
     let brute = scene["brute_shadow_rays_per_eye_ray"].as_f64().unwrap();
     assert!(brute > 1000.0 && brute <= 4608.0, "{brute}");

@@ -7,8 +7,8 @@
 //! frame `runs` times (the median is reported) and its first run's values at the reference's
 //! pixels give the error. Every method keys its random numbers by pixel, so the full frame's
 //! pixel is the pixel a subset render would give. A setting whose first run would take longer
-//! than `max_seconds` is timed on the subset instead and scaled, and says so (not swz94, whose
-//! per-tile estimates the scattered pixels do not share).
+//! than `max_seconds` is timed on the subset instead and scaled, and says so (not swz94,
+//! fernandez02 or donikian06, whose per-tile work the scattered pixels do not share).
 
 mod output;
 mod plot;
@@ -27,7 +27,8 @@ use crate::render::{Pixels, Prepared, RenderOptions, RenderOutput, Selection, re
 use crate::scene::{Method, Scene, Settings};
 
 /// One method with its parameter: the threshold of lightcuts and mdlc, the samples per eye ray of
-/// power, light-bvh and swz94, the untested fraction of ward91; none for brute force.
+/// power, light-bvh and swz94 (sample points per region of fernandez02, light samples per
+/// pixel per pass of donikian06), the untested fraction of ward91; none for brute force.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Setting {
     /// The integrator.
@@ -62,6 +63,8 @@ impl Setting {
         add(Method::LightBvh, &[1.0, 4.0, 16.0, 64.0, 256.0, 1024.0]);
         add(Method::Ward91, &[0.3, 0.1, 0.03]);
         add(Method::Swz94, &[1.0, 4.0, 16.0, 64.0, 256.0, 1024.0]);
+        add(Method::Fernandez02, &[4.0, 16.0, 64.0, 256.0]);
+        add(Method::Donikian06, &[4.0, 16.0, 64.0, 256.0]);
         all
     }
 
@@ -81,9 +84,11 @@ impl Setting {
         if let Some(v) = self.value {
             match self.method {
                 Method::Lightcuts | Method::Mdlc => settings.threshold.flag(Some(v as f32)),
-                Method::Power | Method::LightBvh | Method::Swz94 => {
-                    settings.samples.flag(Some(v as i64))
-                }
+                Method::Power
+                | Method::LightBvh
+                | Method::Swz94
+                | Method::Fernandez02
+                | Method::Donikian06 => settings.samples.flag(Some(v as i64)),
                 Method::Ward91 => settings.ward_fraction.flag(Some(v as f32)),
                 Method::Brute => {}
             }
@@ -218,9 +223,13 @@ pub fn run_scene(
         // setting too slow for the full frame.
         let sub = render(&prepared, &setting.options(seed, config.threads, subset))?;
         let predicted = sub.seconds * frame / pixels.max(1) as f64;
-        // swz94 pays for an estimate per 8 x 8 tile, which scattered pixels do not share: its
-        // time on them does not predict its time on the frame, so it is always timed there.
-        let may_scale = setting.method != Method::Swz94;
+        // swz94, fernandez02 and donikian06 pay for work per tile, which scattered pixels do
+        // not share: their time on them does not predict their time on the frame, so they
+        // are always timed there.
+        let may_scale = !matches!(
+            setting.method,
+            Method::Swz94 | Method::Fernandez02 | Method::Donikian06
+        );
         let (seconds, scaled, values, rays) = if may_scale && predicted > config.max_seconds {
             let rays = rays_per_eye_ray(&sub);
             (predicted, true, sub.pixels.into_samples(), rays)
