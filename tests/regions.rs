@@ -1,0 +1,91 @@
+//! The region-based methods against the exact `brute` integrator: fernandez02 (local
+//! illumination environments per tile) and donikian06 (iterative adaptive sampling per
+//! block) come closer to brute force as `--samples` grows, within 5% relative RMSE at the
+//! top of their report range on the room, and give the same bits with one and two threads.
+
+mod common;
+
+use common::{cornell, room};
+use lightcuts::image::{PixelSamples, compare};
+use lightcuts::render::{Prepared, RenderOptions, RenderOutput, Selection, render};
+use lightcuts::scene::{Method, Settings};
+
+/// Renders every pixel of `prepared` by `method` at `samples` on `threads` threads.
+fn run(prepared: &Prepared, method: Method, samples: u32, threads: usize) -> RenderOutput {
+    let mut settings = Settings {
+        method,
+        ..Settings::default()
+    };
+    settings.samples.flag(Some(samples as i64));
+    let options = RenderOptions {
+        threads,
+        ..RenderOptions::new(settings.resolve().expect("valid settings"), Selection::Full)
+    };
+    render(prepared, &options).expect("render")
+}
+
+/// The relative RMSE and shadow rays per eye ray of `method` at each of `samples`.
+fn errors(
+    prepared: &Prepared,
+    reference: &PixelSamples,
+    method: Method,
+    samples: &[u32],
+) -> Vec<f64> {
+    samples
+        .iter()
+        .map(|&n| {
+            let out = run(prepared, method, n, 2);
+            let rays = out.counters.shadow_rays as f64 / out.counters.eye_rays as f64;
+            let e = compare(reference, &out.pixels.into_samples(), 0.02)
+                .unwrap()
+                .relative_rmse;
+            eprintln!(
+                "{}: {n} samples, relative RMSE {e:.4}, {rays:.0} shadow rays per eye ray",
+                method.name()
+            );
+            e
+        })
+        .collect()
+}
+
+#[test]
+fn fernandez02_and_donikian06_converge_to_brute_force_on_the_room() {
+    // 3,000 lights among the pillars at 64 x 48: 4 x 3 fernandez02 tiles, 2 x 2 donikian06
+    // regions. Measured: fernandez02 5.9% at 4 samples, 0.28% at 256; donikian06 114% at
+    // 1, 4.6% at 256.
+    let prepared = room(64, 48, 3000);
+    let reference = run(&prepared, Method::Brute, 1, 2).pixels.into_samples();
+    let f = errors(&prepared, &reference, Method::Fernandez02, &[4, 256]);
+    assert!(f[1] < 0.05, "fernandez02 at 256 samples: {}", f[1]);
+    assert!(f[1] < 0.5 * f[0], "fernandez02: {f:?}");
+    let d = errors(&prepared, &reference, Method::Donikian06, &[1, 256]);
+    assert!(d[1] < 0.05, "donikian06 at 256 samples: {}", d[1]);
+    assert!(d[1] < 0.2 * d[0], "donikian06: {d:?}");
+}
+
+#[test]
+fn fernandez02_and_donikian06_give_the_same_bits_with_one_and_two_threads() {
+    let mut prepared = cornell(40, 30);
+    prepared.scene.film.spp = 2;
+    for method in [Method::Fernandez02, Method::Donikian06] {
+        let bits = |out: RenderOutput| {
+            let shadow_rays = out.counters.shadow_rays;
+            let samples = out.pixels.into_samples();
+            let bits: Vec<u32> = samples
+                .pixels
+                .iter()
+                .flat_map(|p| p.2.map(f32::to_bits))
+                .collect();
+            (bits, shadow_rays)
+        };
+        let one = bits(run(&prepared, method, 8, 1));
+        let two = bits(run(&prepared, method, 8, 2));
+        assert_eq!(one.1, two.1, "{}: shadow rays", method.name());
+        assert!(one.0 == two.0, "{}: pixels differ", method.name());
+        assert!(
+            one.0.iter().any(|&b| f32::from_bits(b) > 0.0),
+            "{} renders light",
+            method.name()
+        );
+    }
+}
