@@ -12,7 +12,7 @@ use lightcuts::image::{Image, RenderTag, Tile, merge_tiles, read_exr};
 use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
 use lightcuts::scene::{Method, MethodSettings, Scene};
 
-const METHODS: [Method; 7] = [
+const METHODS: [Method; 9] = [
     Method::Brute,
     Method::Lightcuts,
     Method::Mdlc,
@@ -20,6 +20,8 @@ const METHODS: [Method; 7] = [
     Method::LightBvh,
     Method::Ward91,
     Method::Swz94,
+    Method::Fernandez02,
+    Method::Donikian06,
 ];
 
 fn repository(path: &str) -> PathBuf {
