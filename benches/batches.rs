@@ -1,10 +1,11 @@
 //! Lightcuts' shadow-ray tracing, measured in one run: the default (`auto`), one ray per
-//! Embree call (`--no-batch`), packets of 4, 8 and 16, and the cut before batches (one ray
-//! at a time as each representative is asked for), on the Cornell box and the 20,000-light
+//! Embree call (`--no-batch`) and packets of 4, 8 and 16, on the Cornell box and the 20,000-light
 //! room of `tests/common` at 320 x 240, threshold 0.02, and on any scene files given. The
 //! renders of each scene alternate between the ways `RUNS` times; the table gives medians,
 //! the time inside Embree's occlusion calls (summed over threads) as a share of the render's
-//! thread time, and the speed-up over the cut before batches.
+//! thread time, and the speed-up over `--no-batch`. (The cut before batches, which this
+//! benchmark measured against until it was removed: docs/benchmarks.md, "Shadow-ray
+//! batches".)
 //!
 //!     cargo bench --bench batches -- [SCENE.toml ...] [--width W] [--runs R]
 
@@ -17,16 +18,15 @@ use lightcuts::embree::Tracing;
 use lightcuts::render::{Prepared, RenderOptions, RenderOutput, Selection, render};
 use lightcuts::scene::{Method, Scene};
 
-/// A way of tracing: its name, the tracing, and whether it is the cut before batches.
-type Way = (&'static str, Tracing, bool);
+/// A way of tracing: its name and the tracing.
+type Way = (&'static str, Tracing);
 
-const WAYS: [Way; 6] = [
-    ("auto (default)", Tracing::Auto, false),
-    ("--no-batch", Tracing::Single, false),
-    ("--packet 4", Tracing::Packet4, false),
-    ("--packet 8", Tracing::Packet8, false),
-    ("--packet 16", Tracing::Packet16, false),
-    ("cut before batches", Tracing::Single, true),
+const WAYS: [Way; 5] = [
+    ("--no-batch", Tracing::Single),
+    ("auto (default)", Tracing::Auto),
+    ("--packet 4", Tracing::Packet4),
+    ("--packet 8", Tracing::Packet8),
+    ("--packet 16", Tracing::Packet16),
 ];
 
 fn main() {
@@ -60,7 +60,7 @@ fn main() {
         scenes.push((p.display().to_string(), scene));
     }
     println!(
-        "| scene | triangles | way | render (s, median of {runs}) | inside Embree | shadow rays per eye ray | avg cut size | speed-up over the cut before batches |"
+        "| scene | triangles | way | render (s, median of {runs}) | inside Embree | shadow rays per eye ray | avg cut size | speed-up over --no-batch |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     for (name, mut scene) in scenes {
@@ -73,10 +73,9 @@ fn main() {
         let mut times: Vec<Vec<(f64, f64)>> = vec![Vec::new(); WAYS.len()];
         let mut last: Vec<Option<RenderOutput>> = vec![None; WAYS.len()];
         for _ in 0..runs {
-            for (i, &(_, tracing, sequential_cut)) in WAYS.iter().enumerate() {
+            for (i, &(_, tracing)) in WAYS.iter().enumerate() {
                 let options = RenderOptions {
                     tracing,
-                    sequential_cut,
                     ..RenderOptions::new(Method::Lightcuts, Selection::Full)
                 };
                 let out = render(&prepared, &options).expect("render");
@@ -90,8 +89,8 @@ fn main() {
             v.sort_by(|a, b| a.0.total_cmp(&b.0));
             v[v.len() / 2]
         };
-        let before = median(&times[WAYS.len() - 1]).0;
-        for (i, (way, _, _)) in WAYS.iter().enumerate() {
+        let single = median(&times[0]).0;
+        for (i, (way, _)) in WAYS.iter().enumerate() {
             let (seconds, share) = median(&times[i]);
             let c = last[i].as_ref().expect("rendered").counters;
             println!(
@@ -99,7 +98,7 @@ fn main() {
                 share * 100.0,
                 c.shadow_rays as f64 / c.eye_rays.max(1) as f64,
                 c.cut_nodes as f64 / c.cuts.max(1) as f64,
-                before / seconds
+                single / seconds
             );
         }
     }

@@ -15,7 +15,6 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use lightcuts::cuts::{
     CutSettings, PackedNode, PackedTrees, PointReceiver, Receiver, cluster_bound, select_cut,
-    select_cut_sequential,
 };
 use lightcuts::embree::{self, ShadowRay, Tracing};
 use lightcuts::lights::{LightSet, OrientedLight, area_lights};
@@ -103,25 +102,6 @@ fn bounds_and_cut(c: &mut Criterion) {
             )
         })
     });
-    c.bench_function(
-        "cut: 20k-light room, threshold 0.02, visibility 1, sequential",
-        |b| {
-            b.iter(|| {
-                select_cut_sequential(
-                    &trees,
-                    black_box(&receiver),
-                    CutSettings::default(),
-                    0,
-                    |kind, i| {
-                        (
-                            unoccluded(&lights, kind, i as usize, x, n, material.kd),
-                            0.0,
-                        )
-                    },
-                )
-            })
-        },
-    );
 }
 
 /// M * G of light `i` of `kind` at a diffuse point `x` with normal `n`: the cut's estimate

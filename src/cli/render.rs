@@ -106,9 +106,6 @@ pub struct RenderArgs {
     /// faster on tiny scenes like the Cornell box, slower on large ones
     #[arg(long, value_name = "N", value_parser = parse_packet)]
     pub packet: Option<Tracing>,
-    /// The cut before shadow-ray batches (temporary: kept until their benchmark is committed)
-    #[arg(long, hide = true)]
-    pub sequential_cut: bool,
 }
 
 fn parse_packet(s: &str) -> std::result::Result<Tracing, String> {
@@ -278,7 +275,6 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         } else {
             args.packet.unwrap_or_default()
         },
-        sequential_cut: args.sequential_cut,
     };
     let progress = Progress::new(!args.quiet, &args.output, pixel_count);
     let output = render_observed(&prepared, &options, &|n| progress.advance(n))?;

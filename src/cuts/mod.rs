@@ -12,7 +12,7 @@ mod product;
 pub use bounds::{
     ConeFrame, Receiver, cluster_bound, cos_bound, geometric_bound, material_bound, unit_box,
 };
-pub use cut::{CutSettings, CutStats, Term, select_cut, select_cut_sequential};
+pub use cut::{CutSettings, CutStats, Term, select_cut};
 pub use packed::{LEAF, PackedNode, PackedTree, PackedTrees};
 pub use point::PointReceiver;
 pub use product::select_product_cut;

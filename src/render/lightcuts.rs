@@ -8,7 +8,7 @@ use super::Counters;
 use super::integrator::{Integrator, SampleKey};
 use super::shading::ShadingPoint;
 use crate::color::luminance;
-use crate::cuts::{CutSettings, PackedTrees, select_cut, select_cut_sequential};
+use crate::cuts::{CutSettings, PackedTrees, select_cut};
 use crate::embree::{self, Tracing};
 use crate::lights::LightSet;
 use crate::lighttree::LightTrees;
@@ -17,9 +17,7 @@ use crate::lighttree::LightTrees;
 pub struct Lightcuts<'a> {
     /// The lights the trees index.
     lights: &'a LightSet,
-    /// One tree per light type present.
-    trees: &'a LightTrees,
-    /// The trees in the form the cut reads.
+    /// One tree per light type present, in the form the cut reads.
     packed: PackedTrees<'a>,
     /// Answers the shadow rays.
     rays: &'a embree::Scene,
@@ -27,30 +25,24 @@ pub struct Lightcuts<'a> {
     settings: CutSettings,
     /// How the cut's shadow rays go to Embree.
     tracing: Tracing,
-    /// The cut before batches, one shadow ray at a time (kept until their benchmark is
-    /// committed).
-    sequential: bool,
 }
 
 impl<'a> Lightcuts<'a> {
     /// Lightcuts over `trees` (of `lights`), its shadow rays answered by `rays` as `tracing`
-    /// says; `sequential` selects the cut before batches.
+    /// says.
     pub fn new(
         lights: &'a LightSet,
         trees: &'a LightTrees,
         rays: &'a embree::Scene,
         settings: CutSettings,
         tracing: Tracing,
-        sequential: bool,
     ) -> Lightcuts<'a> {
         Lightcuts {
             lights,
-            trees,
             packed: PackedTrees::new(trees),
             rays,
             settings,
             tracing,
-            sequential,
         }
     }
 }
@@ -59,30 +51,20 @@ impl Integrator for Lightcuts<'_> {
     fn radiance(&self, sp: &ShadingPoint, key: SampleKey, counters: &mut Counters) -> Vec3 {
         // Each eye ray of a pixel has its own representatives, so that their errors average.
         let set = key.sample as usize;
-        let (radiance, cut) = if self.sequential {
-            let mut shadow_rays = 0;
-            let r = select_cut_sequential(self.trees, &sp.receiver(), self.settings, set, {
-                |kind, light| sp.visible_term(self.lights, self.rays, kind, light, &mut shadow_rays)
-            });
-            counters.shadow_rays += shadow_rays;
-            r
-        } else {
-            let receiver = sp.point_receiver();
-            select_cut(
-                &self.packed,
-                &receiver,
-                self.settings,
-                set,
-                |kind, light| {
-                    sp.term(self.lights, kind, light)
-                        .map(|t| (t.mg, luminance(t.clamped), t.ray))
-                },
-                |rays, blocked| {
-                    counters.shadow_rays += rays.len() as u64;
-                    self.rays.occluded_by(self.tracing, rays, blocked)
-                },
-            )
-        };
+        let (radiance, cut) = select_cut(
+            &self.packed,
+            &sp.point_receiver(),
+            self.settings,
+            set,
+            |kind, light| {
+                sp.term(self.lights, kind, light)
+                    .map(|t| (t.mg, luminance(t.clamped), t.ray))
+            },
+            |rays, blocked| {
+                counters.shadow_rays += rays.len() as u64;
+                self.rays.occluded_by(self.tracing, rays, blocked)
+            },
+        );
         counters.clamped_luminance += cut.clamped as f64;
         counters.record_cut(cut.size as u64, cut.nodes_visited as u64, cut.at_max_cut);
         radiance

@@ -86,8 +86,6 @@ pub struct RenderOptions {
     pub selection: Selection,
     /// How batches of shadow rays go to Embree ([`Tracing::Single`]: `--no-batch`).
     pub tracing: Tracing,
-    /// Lightcuts' cut before batches (kept until their benchmark is committed).
-    pub sequential_cut: bool,
 }
 
 impl RenderOptions {
@@ -100,7 +98,6 @@ impl RenderOptions {
             threads: 0,
             selection,
             tracing: Tracing::default(),
-            sequential_cut: false,
         }
     }
 }
@@ -318,7 +315,6 @@ fn integrator<'a>(
             &prepared.rays,
             settings,
             options.tracing,
-            options.sequential_cut,
         ))),
         MethodSettings::Mdlc(settings) => Box::new(Mdlc {
             lights: &prepared.lights,
