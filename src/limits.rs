@@ -46,9 +46,10 @@ pub const MAX_IMAGE_PIXELS: u64 = 1 << 27;
 /// 1000 x 1000: the pixel list, the values, the cut sizes and the output image), rounded up.
 pub const BYTES_PER_PIXEL: u64 = 48;
 
-/// Memory a render takes per point light, bytes: measured 600 with lightcuts on 1,000,000
-/// area-light samples and 64 representative sets (the most), the light trees included.
-pub const BYTES_PER_LIGHT: u64 = 640;
+/// Memory a render takes per point light, bytes: measured 813 with lightcuts on 1,000,000
+/// area-light samples and 64 representative sets (the most), the light trees and the packed
+/// copy of them that the cut reads (`cuts::PackedTrees`) included.
+pub const BYTES_PER_LIGHT: u64 = 832;
 
 /// Memory reading an image takes per pixel, bytes: the decoder's four f32 channels and our
 /// RGB copy.

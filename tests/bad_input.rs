@@ -618,8 +618,8 @@ fn sizes_over_the_limits_name_the_key_the_limit_and_the_memory() {
             "{extra}: {err}"
         );
         if limit == "8388608" {
-            // 1e9 lights at 640 bytes each.
-            assert!(err.contains("640.0 GB"), "{err}");
+            // 1e9 lights at 832 bytes each.
+            assert!(err.contains("832.0 GB"), "{err}");
         }
     }
     // The film in the file: 1e8 x 6 pixels is 4.8e8 pixels, 48 bytes each.

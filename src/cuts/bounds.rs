@@ -622,6 +622,26 @@ mod tests {
         (g, kind, material, lights)
     }
 
+    /// The exact sum of M * G * I (luminance) over `lights` at the shading point (x, n, wo).
+    fn exact_sum(
+        kind: LightKind,
+        material: &Material,
+        (x, n, wo): (Vec3, Vec3, Vec3),
+        lights: &[Light],
+    ) -> f64 {
+        let mut exact = 0.0f64;
+        for l in lights {
+            let (d, geo) = exact_g(kind, x, l);
+            if d == Vec3::ZERO {
+                continue;
+            }
+            let wi = d.normalize();
+            let m = material.brdf(material.kd, n, wi, wo) * n.dot(wi).max(0.0);
+            exact += (luminance(m * l.2) * geo) as f64;
+        }
+        exact
+    }
+
     fn kind_of(i: u64) -> LightKind {
         [LightKind::Omni, LightKind::Oriented, LightKind::Directional][i as usize % 3]
     }
@@ -708,14 +728,7 @@ mod tests {
             let node = node_of(&lights);
             let bound = cluster_bound(kind, &receiver, &node);
             prop_assert!(!bound.is_nan() && bound >= 0.0);
-            let mut exact = 0.0f64;
-            for l in &lights {
-                let (d, geo) = exact_g(kind, x, l);
-                if d == Vec3::ZERO { continue; }
-                let wi = d.normalize();
-                let m = material.brdf(material.kd, n, wi, wo) * n.dot(wi).max(0.0);
-                exact += (luminance(m * l.2) * geo) as f64;
-            }
+            let exact = exact_sum(kind, &material, (x, n, wo), &lights);
             if exact.is_finite() {
                 prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?} {:?}: sum {exact} > bound {bound}", material.lobe);
             }
@@ -747,14 +760,7 @@ mod tests {
                 (bound - reference).abs() <= 1e-4 * reference || bound == reference,
                 "{kind:?} {:?}: point bound {bound} against general {reference}", material.lobe
             );
-            let mut exact = 0.0f64;
-            for l in &lights {
-                let (d, geo) = exact_g(kind, x, l);
-                if d == Vec3::ZERO { continue; }
-                let wi = d.normalize();
-                let m = material.brdf(material.kd, n, wi, wo) * n.dot(wi).max(0.0);
-                exact += (luminance(m * l.2) * geo) as f64;
-            }
+            let exact = exact_sum(kind, &material, (x, n, wo), &lights);
             if exact.is_finite() {
                 prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?} {:?}: sum {exact} > bound {bound}", material.lobe);
             }

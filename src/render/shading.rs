@@ -4,7 +4,7 @@
 use glam::Vec3;
 
 use crate::color::luminance;
-use crate::cuts::{PointReceiver, Receiver};
+use crate::cuts::PointReceiver;
 use crate::embree;
 use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
@@ -76,11 +76,6 @@ impl<'a> ShadingPoint<'a> {
         } else {
             Vec3::ZERO
         }
-    }
-
-    /// The receiver the bounds see: this one point.
-    pub fn receiver(&self) -> Receiver<'a> {
-        Receiver::point(self.p, self.n, self.wo, self.material, self.kd)
     }
 
     /// The receiver the lightcut at this point sees (its frames computed once per cut).
