@@ -1,7 +1,7 @@
 //! Lightcuts' shadow rays in batches: the batched cut makes the refinements of the
 //! sequential algorithm (checked against a plain implementation of it here), and the image
-//! has the same bits for every packet width, for single rays (`--no-batch`) and for one and
-//! two threads.
+//! (lightcuts and multidimensional lightcuts) has the same bits for every packet width, for
+//! single rays (`--no-batch`) and for one and two threads.
 
 mod common;
 
@@ -16,11 +16,11 @@ use lightcuts::lighttree::LightKind;
 use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, ShadingPoint, render};
 use lightcuts::scene::{Camera, Method};
 
-fn bits(prepared: &Prepared, tracing: Tracing, threads: usize) -> Vec<u32> {
+fn bits(prepared: &Prepared, method: Method, tracing: Tracing, threads: usize) -> Vec<u32> {
     let options = RenderOptions {
         threads,
         tracing,
-        ..RenderOptions::new(Method::Lightcuts, Selection::Full)
+        ..RenderOptions::new(method, Selection::Full)
     };
     let output = render(prepared, &options).unwrap();
     let Pixels::Image(image) = output.pixels else {
@@ -31,14 +31,20 @@ fn bits(prepared: &Prepared, tracing: Tracing, threads: usize) -> Vec<u32> {
 
 #[test]
 fn every_packet_width_single_rays_and_thread_count_give_the_same_bits() {
-    for prepared in [cornell(40, 30), room(24, 18, 3000)] {
-        let reference = bits(&prepared, Tracing::Single, 1);
+    let mut anti_aliased = cornell(24, 18);
+    anti_aliased.scene.film.spp = 4;
+    for (prepared, method) in [
+        (cornell(40, 30), Method::Lightcuts),
+        (room(24, 18, 3000), Method::Lightcuts),
+        (anti_aliased, Method::Mdlc),
+    ] {
+        let reference = bits(&prepared, method, Tracing::Single, 1);
         assert!(reference.iter().any(|&b| f32::from_bits(b) > 0.0));
-        for tracing in Tracing::ALL {
+        for tracing in Tracing::ALL.into_iter().chain([Tracing::Auto]) {
             for threads in [1, 2] {
                 assert!(
-                    bits(&prepared, tracing, threads) == reference,
-                    "{tracing} on {threads} threads"
+                    bits(&prepared, method, tracing, threads) == reference,
+                    "{method:?}: {tracing} on {threads} threads"
                 );
             }
         }

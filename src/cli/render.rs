@@ -98,12 +98,12 @@ pub struct RenderArgs {
     /// size, with its scale).
     #[arg(long, value_name = "NAME=FILE.png", value_parser = parse_aov)]
     pub aov: Vec<(Aov, PathBuf)>,
-    /// Trace lightcuts' shadow rays one per Embree call (the default in scenes of more than
-    /// 4,096 triangles; packets of 8 below)
+    /// Trace lightcuts' and mdlc's shadow rays one per Embree call (the default in scenes of
+    /// more than 4,096 triangles; packets of 8 below)
     #[arg(long, conflicts_with = "packet")]
     pub no_batch: bool,
-    /// Trace lightcuts' shadow rays in Embree packets of N (4, 8 or 16): the same image;
-    /// faster on tiny scenes like the Cornell box, slower on large ones
+    /// Trace lightcuts' and mdlc's shadow rays in Embree packets of N (4, 8 or 16): the same
+    /// image; faster on tiny scenes like the Cornell box, slower on large ones
     #[arg(long, value_name = "N", value_parser = parse_packet)]
     pub packet: Option<Tracing>,
 }

@@ -8,27 +8,33 @@
 //! pixel's estimate.
 
 use std::cell::RefCell;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use glam::Vec3;
 
 use super::bounds::cluster_bound;
-use super::cut::{CutSettings, CutStats};
+use super::cut::{CutSettings, CutStats, Term};
 use crate::color::luminance;
+use crate::embree::ShadowRay;
 use crate::gather::{GATHER_SETS, GatherForest, GatherNode, GatherTree};
 use crate::lighttree::{LightKind, LightTree, LightTrees, Node};
 
-/// A refinable pair of the cut.
+/// `Pair::ray` of a representative pair whose M * G is exactly zero: no shadow ray.
+const NO_RAY: u32 = u32::MAX;
+
+/// A pair of the cut.
 #[derive(Clone, Copy, Debug)]
 struct Pair {
-    bound: f32,
-    estimate: Vec3,
-    /// Visible M * G of the representative pair: shared with the child that keeps both
+    /// M * G of the representative pair (unshadowed): shared with the child that keeps both
     /// representatives.
-    rep_value: Vec3,
-    /// The luminance of its M * G * V that clamping took.
+    rep_mg: Vec3,
+    /// `rep_mg` times the light cluster's intensity and the gather cluster's strength: the
+    /// estimate if the representative pair is visible.
+    estimate: Vec3,
+    /// The luminance of its M * G that clamping took.
     rep_clamped: f32,
+    /// The representative pair's shadow ray (an index into the cut's rays), or [`NO_RAY`].
+    ray: u32,
     /// The representative pair: a gather point and a light.
     rep: (u32, u32),
     gather_tree: u32,
@@ -38,7 +44,8 @@ struct Pair {
 }
 
 impl Pair {
-    /// The estimate of the luminance clamping took from the pair's contributions.
+    /// The estimate of the luminance clamping took from the pair's contributions, if its
+    /// representative pair is visible.
     fn clamped(&self, g: &GatherNode, l: &Node) -> f32 {
         if self.rep_clamped == 0.0 {
             0.0
@@ -48,33 +55,49 @@ impl Pair {
     }
 }
 
-impl PartialEq for Pair {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
+/// A cut's working memory (as the lightcut's: `cut::Scratch`), kept per thread between
+/// pixels so that the steady state allocates nothing.
+#[derive(Default)]
+struct Scratch {
+    /// Refinable pairs by [`heap_key`].
+    heap: BinaryHeap<u64>,
+    /// Every pair made; heap keys and `settled` index it.
+    pairs: Vec<Pair>,
+    /// Pairs that are final: two leaves (exact), and pairs of bound zero.
+    settled: Vec<u32>,
+    /// The representative pairs' shadow rays, in the order they were asked for.
+    rays: Vec<ShadowRay>,
+    /// Whether each traced ray is blocked; `rays[blocked.len()..]` are pending.
+    blocked: Vec<bool>,
+    /// The pair of the cut whose estimate each ray decides, or [`NO_RAY`]: at most one, since
+    /// only one child of a refined pair can hold both its representatives.
+    owners: Vec<u32>,
 }
-impl Eq for Pair {}
-impl PartialOrd for Pair {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+
+impl Scratch {
+    /// The pair's estimate: 0 when its representative pair is known to be blocked, and as if
+    /// visible while its ray is pending.
+    fn value(&self, p: &Pair) -> Vec3 {
+        match self.blocked.get(p.ray as usize) {
+            _ if p.ray == NO_RAY => Vec3::ZERO,
+            Some(true) => Vec3::ZERO,
+            _ => p.estimate,
+        }
     }
-}
-impl Ord for Pair {
-    /// Largest bound first; ties by the nodes, so that the cut never depends on the heap.
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.bound
-            .total_cmp(&o.bound)
-            .then(o.gather_tree.cmp(&self.gather_tree))
-            .then(o.gather.cmp(&self.gather))
-            .then(o.light_tree.cmp(&self.light_tree))
-            .then(o.light.cmp(&self.light))
+
+    /// Whether the pair's representative pair was found visible.
+    fn visible(&self, p: &Pair) -> bool {
+        p.ray != NO_RAY && !self.blocked[p.ray as usize]
     }
 }
 
 thread_local! {
-    /// Each rendering thread's heap, kept between pixels so that the steady state allocates
-    /// nothing.
-    static HEAP: RefCell<BinaryHeap<Pair>> = const { RefCell::new(BinaryHeap::new()) };
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// Largest bound first, ties by the order pairs were made in (as `cut::heap_key`).
+fn heap_key(bound: f32, slot: u32) -> u64 {
+    ((bound.to_bits() as u64) << 32) | (u32::MAX - slot) as u64
 }
 
 /// The representative pair of (gather node `g` of `gtree`, light node `l` of `ltree`): the
@@ -144,17 +167,20 @@ fn split_light(kind: LightKind, g: &GatherNode, l: &Node) -> bool {
 /// included). Refinement stops when every pair's bound is at most `settings.threshold` times
 /// the estimate plus `direct` (the luminance the pixel has besides reflected light).
 /// `set_of(point)` is the light trees' representative set a gather point uses;
-/// `visible_term(point, kind, light)` returns M * G * V between gather point `point` and one
-/// light (tracing its shadow ray) and the luminance of the M * G * V that VPL clamping took
-/// from it; it is called once for each representative pair the cut needs, never for a pair
-/// whose bound is zero.
+/// `term(point, kind, light)` gives M * G between gather point `point` and one light, the
+/// luminance of the M * G that VPL clamping took and the shadow ray (`None` where M * G is
+/// exactly zero); `trace(rays, blocked)` traces a batch of those rays. The batches are made
+/// as the lightcut's are ([`select_cut`](super::select_cut)): the refinements of the
+/// sequential algorithm, the rays traced when an upper estimate counting pending ones as
+/// visible says stop.
 pub fn select_product_cut(
     gather: &GatherForest,
     lights: &LightTrees,
     settings: CutSettings,
     direct: f32,
     set_of: impl Fn(u32) -> usize,
-    mut visible_term: impl FnMut(u32, LightKind, u32) -> (Vec3, f32),
+    mut term: impl FnMut(u32, LightKind, u32) -> Option<Term>,
+    mut trace: impl FnMut(&[ShadowRay], &mut [bool]),
 ) -> (Vec3, CutStats) {
     let by_index = [&lights.omni, &lights.oriented, &lights.directional];
     let light_tree = |t: u8| {
@@ -163,22 +189,25 @@ pub fn select_product_cut(
             .expect("pairs come from existing trees")
     };
     let mut stats = CutStats::default();
-    // Radiance of the pairs that are final: two leaves (exact) and zero-bound pairs.
-    let mut settled = Vec3::ZERO;
-    let mut settled_clamped = 0.0;
-    let mut total = Vec3::ZERO;
-    HEAP.with_borrow_mut(|heap| {
-        heap.clear();
-        // The pair (gather node g of tree gt, light node l of tree lt), evaluated with the
-        // representative pair's value when the parent's is shared; `None` if it cannot
-        // contribute.
-        let mut visit = |gt: u32,
+    SCRATCH.with_borrow_mut(|s| {
+        s.heap.clear();
+        s.pairs.clear();
+        s.settled.clear();
+        s.rays.clear();
+        s.blocked.clear();
+        s.owners.clear();
+        let mut total = Vec3::ZERO;
+        // Makes the pair (gather node g of tree gt, light node l of tree lt), with the
+        // parent's representative pair when it keeps it, and adds its estimate to `total`;
+        // nothing if it cannot contribute.
+        let mut visit = |s: &mut Scratch,
+                         gt: u32,
                          g: u32,
                          lt: u8,
                          l: u32,
-                         shared: Option<((u32, u32), Vec3, f32)>,
-                         stats: &mut CutStats|
-         -> Option<Pair> {
+                         shared: Option<((u32, u32), Vec3, f32, u32)>,
+                         stats: &mut CutStats,
+                         total: &mut Vec3| {
             stats.nodes_visited += 1;
             let (gtree, ltree) = (&gather.trees[gt as usize], light_tree(lt));
             let (gn, ln) = (&gtree.nodes[g as usize], &ltree.nodes[l as usize]);
@@ -189,39 +218,44 @@ pub fn select_product_cut(
                 gn.strength * cluster_bound(ltree.kind, &gtree.receiver(g), ln)
             };
             if !exact && bound == 0.0 {
-                return None;
+                return;
             }
             stats.size += 1;
+            let slot = s.pairs.len() as u32;
             let rep = representative_pair(gtree, g, ltree, l, &set_of);
-            let (rep_value, rep_clamped) = match shared {
-                Some((parent, value, clamped)) if parent == rep => (value, clamped),
-                _ => visible_term(rep.0, ltree.kind, rep.1),
+            let (rep_mg, rep_clamped, ray) = match shared {
+                Some((parent, mg, clamped, ray)) if parent == rep => {
+                    if ray != NO_RAY {
+                        s.owners[ray as usize] = slot;
+                    }
+                    (mg, clamped, ray)
+                }
+                _ => match term(rep.0, ltree.kind, rep.1) {
+                    Some((mg, clamped, r)) => {
+                        s.rays.push(r);
+                        s.owners.push(slot);
+                        (mg, clamped, s.rays.len() as u32 - 1)
+                    }
+                    None => (Vec3::ZERO, 0.0, NO_RAY),
+                },
             };
-            Some(Pair {
-                bound,
-                estimate: rep_value * ln.intensity * gn.strength,
-                rep_value,
+            let p = Pair {
+                rep_mg,
+                estimate: rep_mg * ln.intensity * gn.strength,
                 rep_clamped,
+                ray,
                 rep,
                 gather_tree: gt,
                 gather: g,
                 light_tree: lt,
                 light: l,
-            })
-        };
-        let place = |p: Pair,
-                     heap: &mut BinaryHeap<Pair>,
-                     settled: &mut Vec3,
-                     settled_clamped: &mut f32,
-                     total: &mut Vec3| {
-            *total += p.estimate;
-            if p.bound > 0.0 {
-                heap.push(p);
+            };
+            *total += s.value(&p);
+            s.pairs.push(p);
+            if bound > 0.0 {
+                s.heap.push(heap_key(bound, slot));
             } else {
-                let gn = &gather.trees[p.gather_tree as usize].nodes[p.gather as usize];
-                *settled += p.estimate;
-                *settled_clamped +=
-                    p.clamped(gn, &light_tree(p.light_tree).nodes[p.light as usize]);
+                s.settled.push(slot);
             }
         };
         for (gt, gtree) in gather.trees.iter().enumerate() {
@@ -229,53 +263,79 @@ pub fn select_product_cut(
                 let Some(ltree) = by_index[lt as usize] else {
                     continue;
                 };
-                if let Some(p) = visit(gt as u32, gtree.root(), lt, ltree.root(), None, &mut stats)
-                {
-                    place(p, heap, &mut settled, &mut settled_clamped, &mut total);
+                let (g, l) = (gtree.root(), ltree.root());
+                visit(s, gt as u32, g, lt, l, None, &mut stats, &mut total);
+            }
+        }
+        let over = |key: u64, total: Vec3| {
+            f32::from_bits((key >> 32) as u32) > settings.threshold * (luminance(total) + direct)
+        };
+        loop {
+            while let Some(&top) = s.heap.peek() {
+                if !over(top, total) || stats.size >= settings.max_cut {
+                    break;
+                }
+                s.heap.pop();
+                stats.size -= 1;
+                let parent = s.pairs[(u32::MAX - top as u32) as usize];
+                total -= s.value(&parent);
+                if parent.ray != NO_RAY {
+                    // Until a child takes it over.
+                    s.owners[parent.ray as usize] = NO_RAY;
+                }
+                let gtree: &GatherTree = &gather.trees[parent.gather_tree as usize];
+                let ltree: &LightTree = light_tree(parent.light_tree);
+                let (gn, ln) = (
+                    &gtree.nodes[parent.gather as usize],
+                    &ltree.nodes[parent.light as usize],
+                );
+                // A child whose representative pair is the parent's reuses its value.
+                let shared = Some((parent.rep, parent.rep_mg, parent.rep_clamped, parent.ray));
+                let children: [(u32, u32); 2] = if split_light(ltree.kind, gn, ln) {
+                    ln.children
+                        .expect("a light cluster")
+                        .map(|c| (parent.gather, c))
+                } else {
+                    gn.children
+                        .expect("a gather cluster")
+                        .map(|c| (c, parent.light))
+                };
+                for (g, l) in children {
+                    let (gt, lt) = (parent.gather_tree, parent.light_tree);
+                    visit(s, gt, g, lt, l, shared, &mut stats, &mut total);
+                }
+            }
+            if s.blocked.len() == s.rays.len() {
+                // Every estimate exact: the stop is final.
+                break;
+            }
+            let traced = s.blocked.len();
+            s.blocked.resize(s.rays.len(), false);
+            trace(&s.rays[traced..], &mut s.blocked[traced..]);
+            stats.batches += 1;
+            for ray in traced..s.rays.len() {
+                let owner = s.owners[ray];
+                if s.blocked[ray] && owner != NO_RAY {
+                    total -= s.pairs[owner as usize].estimate;
                 }
             }
         }
-        while let Some(&top) = heap.peek() {
-            if top.bound <= settings.threshold * (luminance(total) + direct) {
-                break;
-            }
-            if stats.size >= settings.max_cut {
-                stats.at_max_cut = true;
-                break;
-            }
-            heap.pop();
-            stats.size -= 1;
-            total -= top.estimate;
-            let gtree: &GatherTree = &gather.trees[top.gather_tree as usize];
-            let ltree: &LightTree = light_tree(top.light_tree);
-            let (gn, ln) = (
-                &gtree.nodes[top.gather as usize],
-                &ltree.nodes[top.light as usize],
-            );
-            // A child whose representative pair is the parent's reuses its value.
-            let shared = Some((top.rep, top.rep_value, top.rep_clamped));
-            let children: [(u32, u32); 2] = if split_light(ltree.kind, gn, ln) {
-                ln.children
-                    .expect("a light cluster")
-                    .map(|c| (top.gather, c))
-            } else {
-                gn.children
-                    .expect("a gather cluster")
-                    .map(|c| (c, top.light))
-            };
-            for (g, l) in children {
-                if let Some(p) = visit(top.gather_tree, g, top.light_tree, l, shared, &mut stats) {
-                    place(p, heap, &mut settled, &mut settled_clamped, &mut total);
-                }
-            }
-        }
+        stats.at_max_cut = s.heap.peek().is_some_and(|&top| over(top, total));
         // Summed afresh: `total` has had estimates added and taken away.
-        let mut radiance = settled;
-        stats.clamped = settled_clamped;
-        for p in heap.iter() {
-            radiance += p.estimate;
-            let gn = &gather.trees[p.gather_tree as usize].nodes[p.gather as usize];
-            stats.clamped += p.clamped(gn, &light_tree(p.light_tree).nodes[p.light as usize]);
+        let mut radiance = Vec3::ZERO;
+        let slots: Vec<u32> = s
+            .settled
+            .iter()
+            .copied()
+            .chain(s.heap.iter().map(|&k| u32::MAX - k as u32))
+            .collect();
+        for slot in slots {
+            let p = &s.pairs[slot as usize];
+            radiance += s.value(p);
+            if s.visible(p) {
+                let gn = &gather.trees[p.gather_tree as usize].nodes[p.gather as usize];
+                stats.clamped += p.clamped(gn, &light_tree(p.light_tree).nodes[p.light as usize]);
+            }
         }
         (radiance, stats)
     })

@@ -8,7 +8,7 @@ use super::Counters;
 use super::integrator::{Pixel, PixelIntegrator};
 use crate::color::luminance;
 use crate::cuts::{CutSettings, select_product_cut};
-use crate::embree;
+use crate::embree::{self, Tracing};
 use crate::gather::GatherForest;
 use crate::lights::LightSet;
 use crate::lighttree::LightTrees;
@@ -25,6 +25,8 @@ pub struct Mdlc<'a> {
     pub settings: CutSettings,
     /// Seed of the gather trees' representatives.
     pub seed: u64,
+    /// How the cut's shadow rays go to Embree.
+    pub tracing: Tracing,
 }
 
 impl PixelIntegrator for Mdlc<'_> {
@@ -34,7 +36,6 @@ impl PixelIntegrator for Mdlc<'_> {
             return Vec3::ZERO;
         }
         let forest = GatherForest::build(points, self.seed, pixel.key.pixel);
-        let mut shadow_rays = 0;
         let (radiance, cut) = select_product_cut(
             &forest,
             self.trees,
@@ -47,10 +48,14 @@ impl PixelIntegrator for Mdlc<'_> {
             |point| points[point as usize].sample as usize,
             |point, kind, light| {
                 let sp = &points[point as usize].sp;
-                sp.visible_term(self.lights, self.rays, kind, light, &mut shadow_rays)
+                sp.term(self.lights, kind, light)
+                    .map(|t| (t.mg, luminance(t.clamped), t.ray))
+            },
+            |rays, blocked| {
+                counters.shadow_rays += rays.len() as u64;
+                self.rays.occluded_by(self.tracing, rays, blocked)
             },
         );
-        counters.shadow_rays += shadow_rays;
         counters.clamped_luminance += cut.clamped as f64;
         counters.reflected_luminance += luminance(radiance) as f64;
         counters.record_cut(cut.size as u64, cut.nodes_visited as u64, cut.at_max_cut);

@@ -322,6 +322,7 @@ fn integrator<'a>(
             rays: &prepared.rays,
             settings,
             seed,
+            tracing: options.tracing,
         }),
         MethodSettings::Power { samples } => Box::new(PerPoint(Power {
             lights: &prepared.lights,

@@ -3,9 +3,7 @@
 
 use glam::Vec3;
 
-use crate::color::luminance;
 use crate::cuts::PointReceiver;
-use crate::embree;
 use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
 use crate::lighttree::LightKind;
@@ -90,30 +88,6 @@ impl<'a> ShadingPoint<'a> {
             LightKind::Omni => self.omni(&lights.omni[i]),
             LightKind::Oriented => self.oriented(&lights.oriented[i]),
             LightKind::Directional => self.directional(&lights.directional[i]),
-        }
-    }
-
-    /// M * G * V of light `index` of `kind` (tracing its shadow ray with `rays`, counted in
-    /// `shadow_rays`) and the luminance of the M * G * V that VPL clamping took from it: what
-    /// a cut evaluates at a representative. No ray where M * G is exactly zero.
-    pub fn visible_term(
-        &self,
-        lights: &LightSet,
-        rays: &embree::Scene,
-        kind: LightKind,
-        index: u32,
-        shadow_rays: &mut u64,
-    ) -> (Vec3, f32) {
-        match self.term(lights, kind, index) {
-            Some(t) => {
-                *shadow_rays += 1;
-                if rays.occluded(&t.ray) {
-                    (Vec3::ZERO, 0.0)
-                } else {
-                    (t.mg, luminance(t.clamped))
-                }
-            }
-            None => (Vec3::ZERO, 0.0),
         }
     }
 

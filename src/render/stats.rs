@@ -137,7 +137,7 @@ pub struct RenderStats {
     pub shadow_rays_per_eye_ray: f64,
     /// Shadow rays per second of render time.
     pub shadow_rays_per_second: f64,
-    /// How lightcuts' shadow rays went to Embree: `single` (`--no-batch`, and by default in
+    /// How lightcuts' and mdlc's shadow rays went to Embree: `single` (`--no-batch`, and by default in
     /// scenes of more than 4,096 triangles) or `packets of N`.
     pub tracing: String,
     /// Shadow rays per Embree occlusion call.
