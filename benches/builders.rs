@@ -29,7 +29,6 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::{Vec2, Vec3};
-use lightcuts::color::luminance;
 use lightcuts::cuts::{CutSettings, PackedTrees, select_cut};
 use lightcuts::embree::Tracing;
 use lightcuts::image::{PixelSamples, compare, read_sparse, write_sparse};
@@ -218,9 +217,9 @@ fn composition(name: &str, prepared: &Prepared, pixels: usize) {
             settings,
             0,
             |kind, light| {
-                let t = sp.term(&prepared.lights, kind, light)?;
+                let t = sp.cut_term(&prepared.lights, kind, light)?;
                 sources.push(source_index(prepared, kind, light));
-                Some((t.mg, luminance(t.clamped), t.ray))
+                Some(t)
             },
             |batch, blocked| {
                 prepared.rays.occluded_by(Tracing::Single, batch, blocked);

@@ -6,6 +6,7 @@ use std::collections::BinaryHeap;
 use glam::Vec3;
 
 use super::packed::{PackedNode, PackedTrees};
+use super::pending::{NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
 use super::point::PointReceiver;
 use crate::color::luminance;
 use crate::embree::ShadowRay;
@@ -50,9 +51,6 @@ pub struct CutStats {
 /// luminance of the M * G that VPL clamping took from it, and its shadow ray.
 pub type Term = (Vec3, f32, ShadowRay);
 
-/// `Cluster::ray` of a representative whose M * G is exactly zero: no shadow ray.
-const NO_RAY: u32 = u32::MAX;
-
 /// A cluster of the cut.
 #[derive(Clone, Copy, Debug)]
 struct Cluster {
@@ -87,26 +85,15 @@ struct Scratch {
     clusters: Vec<Cluster>,
     /// Clusters that are final: leaves (exact) and clusters of bound zero.
     settled: Vec<u32>,
-    /// The shadow rays of the representatives, in the order they were asked for.
-    rays: Vec<ShadowRay>,
-    /// Whether each traced ray is blocked: `rays[..blocked.len()]` are traced, the rest
-    /// pending.
-    blocked: Vec<bool>,
-    /// The cluster of the cut whose estimate each ray decides, or [`NO_RAY`]: at most one,
-    /// since a refined cluster's representative passes to only one child (the other child's
-    /// lights do not hold it).
-    owners: Vec<u32>,
+    /// The representatives' shadow rays.
+    rays: PendingRays,
 }
 
 impl Scratch {
     /// The cluster's estimate: 0 when its representative is known to be blocked, and for a
     /// pending shadow ray the estimate as if it were visible (an upper estimate).
     fn value(&self, c: &Cluster) -> Vec3 {
-        match self.blocked.get(c.ray as usize) {
-            _ if c.ray == NO_RAY => Vec3::ZERO,
-            Some(true) => Vec3::ZERO,
-            _ => c.estimate,
-        }
+        self.rays.value(c.ray, c.estimate)
     }
 
     /// The sum of the cut's estimates (settled, then the heap in its array order: the same
@@ -125,21 +112,6 @@ impl Scratch {
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
-}
-
-/// A heap key ordering clusters by bound (largest first; a bound is positive, so its bits
-/// order as it does), ties broken by the order clusters were made in (earliest first), so
-/// that the cut never depends on the heap's internals. The low 32 bits name the cluster.
-fn heap_key(bound: f32, slot: u32) -> u64 {
-    ((bound.to_bits() as u64) << 32) | (u32::MAX - slot) as u64
-}
-
-fn heap_bound(key: u64) -> f32 {
-    f32::from_bits((key >> 32) as u32)
-}
-
-fn heap_slot(key: u64) -> u32 {
-    u32::MAX - key as u32
 }
 
 /// Selects a cut through `trees` for the shading point `receiver` and returns its estimate
@@ -171,8 +143,6 @@ pub fn select_cut(
         s.clusters.clear();
         s.settled.clear();
         s.rays.clear();
-        s.blocked.clear();
-        s.owners.clear();
         let mut total = Vec3::ZERO;
         // Makes the cluster of `node` (tree `t`, its packed record `n` and bound `bound`),
         // with the representative of its parent when it keeps it, and adds its estimate to
@@ -190,16 +160,12 @@ pub fn select_cut(
             let slot = s.clusters.len() as u32;
             let (rep_mg, rep_clamped, ray) = shared.unwrap_or_else(|| {
                 match term(tree.kind(), tree.tree.representative(node, set)) {
-                    Some((mg, clamped, r)) => {
-                        s.rays.push(r);
-                        s.owners.push(slot);
-                        (mg, clamped, s.rays.len() as u32 - 1)
-                    }
+                    Some((mg, clamped, r)) => (mg, clamped, s.rays.push(r, slot)),
                     None => (Vec3::ZERO, 0.0, NO_RAY),
                 }
             });
-            if shared.is_some() && ray != NO_RAY {
-                s.owners[ray as usize] = slot;
+            if shared.is_some() {
+                s.rays.hand_over(ray, slot);
             }
             let c = Cluster {
                 rep_mg,
@@ -257,10 +223,7 @@ pub fn select_cut(
                 stats.size -= 1;
                 let parent = s.clusters[heap_slot(top) as usize];
                 total -= s.value(&parent);
-                if parent.ray != NO_RAY {
-                    // Until a child takes it over.
-                    s.owners[parent.ray as usize] = NO_RAY;
-                }
+                s.rays.release(parent.ray);
                 let t = parent.tree as usize;
                 let tree = trees.by_kind[t]
                     .as_ref()
@@ -280,21 +243,15 @@ pub fn select_cut(
                     visit(s, t, child, n, bound, shared, &mut total);
                 }
             }
-            if s.blocked.len() == s.rays.len() {
+            // The estimates the blocked rays decide were counted as visible: take them out.
+            let (clusters, rays) = (&s.clusters, &mut s.rays);
+            if !rays.trace(&mut trace, |owner| {
+                total -= clusters[owner as usize].estimate
+            }) {
                 // Every estimate exact: the stop is final.
                 break;
             }
-            let traced = s.blocked.len();
-            s.blocked.resize(s.rays.len(), false);
-            trace(&s.rays[traced..], &mut s.blocked[traced..]);
             stats.batches += 1;
-            // The estimates the blocked rays decide were counted as visible: take them out.
-            for ray in traced..s.rays.len() {
-                let owner = s.owners[ray];
-                if s.blocked[ray] && owner != NO_RAY {
-                    total -= s.clusters[owner as usize].estimate;
-                }
-            }
         }
         stats.at_max_cut = s
             .heap
@@ -309,7 +266,7 @@ pub fn select_cut(
             .chain(s.heap.iter().map(|&k| heap_slot(k)))
         {
             let c = &s.clusters[slot as usize];
-            if c.clamped != 0.0 && !s.blocked[c.ray as usize] {
+            if c.clamped != 0.0 && s.rays.visible(c.ray) {
                 stats.clamped += c.clamped;
             }
         }

@@ -6,6 +6,7 @@
 mod bounds;
 mod cut;
 mod packed;
+mod pending;
 mod point;
 mod product;
 

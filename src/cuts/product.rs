@@ -14,13 +14,11 @@ use glam::Vec3;
 
 use super::bounds::cluster_bound;
 use super::cut::{CutSettings, CutStats, Term};
+use super::pending::{NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
 use crate::color::luminance;
 use crate::embree::ShadowRay;
 use crate::gather::{GATHER_SETS, GatherForest, GatherNode, GatherTree};
 use crate::lighttree::{LightKind, LightTree, LightTrees, Node};
-
-/// `Pair::ray` of a representative pair whose M * G is exactly zero: no shadow ray.
-const NO_RAY: u32 = u32::MAX;
 
 /// A pair of the cut.
 #[derive(Clone, Copy, Debug)]
@@ -65,39 +63,12 @@ struct Scratch {
     pairs: Vec<Pair>,
     /// Pairs that are final: two leaves (exact), and pairs of bound zero.
     settled: Vec<u32>,
-    /// The representative pairs' shadow rays, in the order they were asked for.
-    rays: Vec<ShadowRay>,
-    /// Whether each traced ray is blocked; `rays[blocked.len()..]` are pending.
-    blocked: Vec<bool>,
-    /// The pair of the cut whose estimate each ray decides, or [`NO_RAY`]: at most one, since
-    /// only one child of a refined pair can hold both its representatives.
-    owners: Vec<u32>,
-}
-
-impl Scratch {
-    /// The pair's estimate: 0 when its representative pair is known to be blocked, and as if
-    /// visible while its ray is pending.
-    fn value(&self, p: &Pair) -> Vec3 {
-        match self.blocked.get(p.ray as usize) {
-            _ if p.ray == NO_RAY => Vec3::ZERO,
-            Some(true) => Vec3::ZERO,
-            _ => p.estimate,
-        }
-    }
-
-    /// Whether the pair's representative pair was found visible.
-    fn visible(&self, p: &Pair) -> bool {
-        p.ray != NO_RAY && !self.blocked[p.ray as usize]
-    }
+    /// The representative pairs' shadow rays.
+    rays: PendingRays,
 }
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
-}
-
-/// Largest bound first, ties by the order pairs were made in (as `cut::heap_key`).
-fn heap_key(bound: f32, slot: u32) -> u64 {
-    ((bound.to_bits() as u64) << 32) | (u32::MAX - slot) as u64
 }
 
 /// The representative pair of (gather node `g` of `gtree`, light node `l` of `ltree`): the
@@ -194,8 +165,6 @@ pub fn select_product_cut(
         s.pairs.clear();
         s.settled.clear();
         s.rays.clear();
-        s.blocked.clear();
-        s.owners.clear();
         let mut total = Vec3::ZERO;
         // Makes the pair (gather node g of tree gt, light node l of tree lt), with the
         // parent's representative pair when it keeps it, and adds its estimate to `total`;
@@ -225,17 +194,11 @@ pub fn select_product_cut(
             let rep = representative_pair(gtree, g, ltree, l, &set_of);
             let (rep_mg, rep_clamped, ray) = match shared {
                 Some((parent, mg, clamped, ray)) if parent == rep => {
-                    if ray != NO_RAY {
-                        s.owners[ray as usize] = slot;
-                    }
+                    s.rays.hand_over(ray, slot);
                     (mg, clamped, ray)
                 }
                 _ => match term(rep.0, ltree.kind, rep.1) {
-                    Some((mg, clamped, r)) => {
-                        s.rays.push(r);
-                        s.owners.push(slot);
-                        (mg, clamped, s.rays.len() as u32 - 1)
-                    }
+                    Some((mg, clamped, r)) => (mg, clamped, s.rays.push(r, slot)),
                     None => (Vec3::ZERO, 0.0, NO_RAY),
                 },
             };
@@ -250,7 +213,7 @@ pub fn select_product_cut(
                 light_tree: lt,
                 light: l,
             };
-            *total += s.value(&p);
+            *total += s.rays.value(p.ray, p.estimate);
             s.pairs.push(p);
             if bound > 0.0 {
                 s.heap.push(heap_key(bound, slot));
@@ -268,7 +231,7 @@ pub fn select_product_cut(
             }
         }
         let over = |key: u64, total: Vec3| {
-            f32::from_bits((key >> 32) as u32) > settings.threshold * (luminance(total) + direct)
+            heap_bound(key) > settings.threshold * (luminance(total) + direct)
         };
         loop {
             while let Some(&top) = s.heap.peek() {
@@ -277,12 +240,9 @@ pub fn select_product_cut(
                 }
                 s.heap.pop();
                 stats.size -= 1;
-                let parent = s.pairs[(u32::MAX - top as u32) as usize];
-                total -= s.value(&parent);
-                if parent.ray != NO_RAY {
-                    // Until a child takes it over.
-                    s.owners[parent.ray as usize] = NO_RAY;
-                }
+                let parent = s.pairs[heap_slot(top) as usize];
+                total -= s.rays.value(parent.ray, parent.estimate);
+                s.rays.release(parent.ray);
                 let gtree: &GatherTree = &gather.trees[parent.gather_tree as usize];
                 let ltree: &LightTree = light_tree(parent.light_tree);
                 let (gn, ln) = (
@@ -305,20 +265,12 @@ pub fn select_product_cut(
                     visit(s, gt, g, lt, l, shared, &mut stats, &mut total);
                 }
             }
-            if s.blocked.len() == s.rays.len() {
+            let (pairs, rays) = (&s.pairs, &mut s.rays);
+            if !rays.trace(&mut trace, |owner| total -= pairs[owner as usize].estimate) {
                 // Every estimate exact: the stop is final.
                 break;
             }
-            let traced = s.blocked.len();
-            s.blocked.resize(s.rays.len(), false);
-            trace(&s.rays[traced..], &mut s.blocked[traced..]);
             stats.batches += 1;
-            for ray in traced..s.rays.len() {
-                let owner = s.owners[ray];
-                if s.blocked[ray] && owner != NO_RAY {
-                    total -= s.pairs[owner as usize].estimate;
-                }
-            }
         }
         stats.at_max_cut = s.heap.peek().is_some_and(|&top| over(top, total));
         // Summed afresh: `total` has had estimates added and taken away.
@@ -327,12 +279,12 @@ pub fn select_product_cut(
             .settled
             .iter()
             .copied()
-            .chain(s.heap.iter().map(|&k| u32::MAX - k as u32))
+            .chain(s.heap.iter().map(|&k| heap_slot(k)))
             .collect();
         for slot in slots {
             let p = &s.pairs[slot as usize];
-            radiance += s.value(p);
-            if s.visible(p) {
+            radiance += s.rays.value(p.ray, p.estimate);
+            if s.rays.visible(p.ray) {
                 let gn = &gather.trees[p.gather_tree as usize].nodes[p.gather as usize];
                 stats.clamped += p.clamped(gn, &light_tree(p.light_tree).nodes[p.light as usize]);
             }

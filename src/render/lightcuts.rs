@@ -7,7 +7,6 @@ use glam::Vec3;
 use super::Counters;
 use super::integrator::{Integrator, SampleKey};
 use super::shading::ShadingPoint;
-use crate::color::luminance;
 use crate::cuts::{CutSettings, PackedTrees, select_cut};
 use crate::embree::{self, Tracing};
 use crate::lights::LightSet;
@@ -56,10 +55,7 @@ impl Integrator for Lightcuts<'_> {
             &sp.point_receiver(),
             self.settings,
             set,
-            |kind, light| {
-                sp.term(self.lights, kind, light)
-                    .map(|t| (t.mg, luminance(t.clamped), t.ray))
-            },
+            |kind, light| sp.cut_term(self.lights, kind, light),
             |rays, blocked| {
                 counters.shadow_rays += rays.len() as u64;
                 self.rays.occluded_by(self.tracing, rays, blocked)

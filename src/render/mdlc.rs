@@ -46,11 +46,7 @@ impl PixelIntegrator for Mdlc<'_> {
             luminance(pixel.direct),
             // A gather point draws the light representatives its eye ray would in lightcuts.
             |point| points[point as usize].sample as usize,
-            |point, kind, light| {
-                let sp = &points[point as usize].sp;
-                sp.term(self.lights, kind, light)
-                    .map(|t| (t.mg, luminance(t.clamped), t.ray))
-            },
+            |point, kind, light| points[point as usize].sp.cut_term(self.lights, kind, light),
             |rays, blocked| {
                 counters.shadow_rays += rays.len() as u64;
                 self.rays.occluded_by(self.tracing, rays, blocked)

@@ -3,7 +3,8 @@
 
 use glam::Vec3;
 
-use crate::cuts::PointReceiver;
+use crate::color::luminance;
+use crate::cuts::{PointReceiver, Term};
 use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
 use crate::lighttree::LightKind;
@@ -89,6 +90,13 @@ impl<'a> ShadingPoint<'a> {
             LightKind::Oriented => self.oriented(&lights.oriented[i]),
             LightKind::Directional => self.directional(&lights.directional[i]),
         }
+    }
+
+    /// [`term`](Self::term) as a cut takes it: M * G, the luminance clamping took from it,
+    /// and the shadow ray.
+    pub fn cut_term(&self, lights: &LightSet, kind: LightKind, index: u32) -> Option<Term> {
+        self.term(lights, kind, index)
+            .map(|t| (t.mg, luminance(t.clamped), t.ray))
     }
 
     /// Calls `f(flat, term, intensity)` for every light of `lights` whose M * G is not exactly
