@@ -79,7 +79,14 @@ fn bounds_and_cut(c: &mut Criterion) {
     let node_index = tree.nodes.len() - 100;
     let node = &tree.nodes[node_index];
     let packed = PackedTrees::new(&trees);
-    let point = PointReceiver::new(x, n, Vec3::new(0.0, 0.6, -0.8), &material, material.kd);
+    let point = PointReceiver::new(
+        x,
+        n,
+        Vec3::new(0.0, 0.6, -0.8),
+        &material,
+        material.kd,
+        false,
+    );
     let packed_node = &PackedNode::new(node);
     c.bench_function("bound: one oriented cluster at a point", |b| {
         b.iter(|| cluster_bound(LightKind::Oriented, black_box(&receiver), black_box(node)))
@@ -124,8 +131,13 @@ fn unoccluded(lights: &LightSet, kind: LightKind, i: usize, x: Vec3, n: Vec3, kd
 fn shadow_rays(c: &mut Criterion) {
     let scene = Scene::load(&common::cornell_box()).expect("Cornell box loads");
     let device = Arc::new(embree::Device::new(0).expect("Embree starts"));
-    let rays =
-        embree::Scene::new(device, &scene.geometry.positions, &scene.geometry.triangles).unwrap();
+    let rays = embree::Scene::new(
+        device,
+        &scene.geometry.positions,
+        &scene.geometry.triangles,
+        &scene.geometry.motion,
+    )
+    .unwrap();
     let mut rng = Rng::new(3, Stream::Camera, &[0x5e]);
     let mut f = || rng.next_f32();
     let light =

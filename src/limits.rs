@@ -31,6 +31,10 @@ pub const MAX_FILM_PIXELS: u64 = 1 << 26;
 /// Most eye rays per pixel.
 pub const MAX_SPP: u32 = 1 << 16;
 
+/// Most `[medium] gather_points` per eye ray: each is a shading point, so this times the eye
+/// rays is the work of a pixel; 1,024 resolves a fog far beyond any visible detail.
+pub const MAX_MEDIUM_GATHER_POINTS: u32 = 1024;
+
 /// Most point lights of a render, of every source together: `[[light]]`, area-light samples,
 /// environment, sun and sky lights, virtual point lights.
 pub const MAX_LIGHTS: u64 = 1 << 23;

@@ -744,7 +744,7 @@ mod tests {
             let (x, mut n, wo) = (g.point(), g.unit(), g.unit());
             if n.dot(wo) < 0.0 { n = -n; }
             let general = Receiver::point(x, n, wo, &material, material.kd);
-            let receiver = PointReceiver::new(x, n, wo, &material, material.kd);
+            let receiver = PointReceiver::new(x, n, wo, &material, material.kd, false);
             let count = 1 + g.0.below(6) as usize;
             let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
             let node = node_of(&lights);
@@ -806,6 +806,68 @@ mod tests {
             }
             if exact.is_finite() {
                 prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?} {:?}: sum {exact} > bound {bound}", material.lobe);
+            }
+        }
+
+        /// A medium's scattering points (`ShadingPoint::in_medium`: the volume material, kd
+        /// = pi sigma_s / (4 pi), no cosine) as one point and as a gather cluster with the
+        /// whole sphere for normals: both bounds are at least the exact single-scattering sum
+        /// S_j * sigma_s / (4 pi) * G * I * T over every pair, T in (0, 1] the medium's
+        /// transmittance, and the point bound equals the general one.
+        #[test]
+        fn volume_bounds_are_conservative_for_single_scattering(seed in any::<u64>()) {
+            let mut g = Gen::new(seed);
+            let kind = kind_of(g.0.next_u64());
+            let material = &crate::scene::VOLUME_MATERIAL;
+            let sphere = Cone { axis: g.unit(), half_angle: std::f32::consts::PI };
+            let points: Vec<(Vec3, Vec3, f32, Vec3)> = (0..1 + g.0.below(5))
+                .map(|_| {
+                    let sigma_s = Vec3::new(g.f(), g.f(), g.f()) * 10f32.powf(g.f() * 4.0 - 3.0);
+                    (g.point(), g.unit(), 10f32.powf(g.f() * 4.0 - 3.0), sigma_s)
+                })
+                .collect();
+            let kd = |sigma_s: Vec3| sigma_s * (std::f32::consts::PI * crate::scene::ISOTROPIC_PHASE);
+            let receiver = Receiver {
+                bbox: points.iter().fold(Aabb::EMPTY, |b, p| b.union(Aabb::point(p.0))),
+                normal: sphere,
+                view: points.iter().skip(1).fold(Cone::of(points[0].1), |c, p| c.union(Cone::of(p.1))),
+                material,
+                kd: points.iter().fold(Vec3::ZERO, |k, p| k.max(kd(p.3))),
+            };
+            let strength: f32 = points.iter().map(|p| p.2).sum();
+            let lights: Vec<_> = (0..1 + g.0.below(5)).map(|_| light(&mut g, kind)).collect();
+            let node = node_of(&lights);
+            let bound = strength * cluster_bound(kind, &receiver, &node);
+            prop_assert!(!bound.is_nan() && bound >= 0.0);
+            let single = |&(x, _, s, sigma_s): &(Vec3, Vec3, f32, Vec3), g: &mut Gen| {
+                let mut sum = 0.0f64;
+                for l in &lights {
+                    let (d, geo) = exact_g(kind, x, l);
+                    if d == Vec3::ZERO { continue; }
+                    let transmittance = 1.0 - g.f() * 0.999;
+                    let m = sigma_s * crate::scene::ISOTROPIC_PHASE * transmittance;
+                    sum += (s * luminance(m * l.2) * geo) as f64;
+                }
+                sum
+            };
+            let exact: f64 = points.iter().map(|p| single(p, &mut g)).sum();
+            if exact.is_finite() {
+                prop_assert!(exact <= bound as f64 * (1.0 + SLACK as f64), "{kind:?}: cluster sum {exact} > bound {bound}");
+            }
+            // One scattering point, as the per-point cut bounds it.
+            let p = points[0];
+            let point = PointReceiver::new(p.0, Vec3::ZERO, p.1, material, kd(p.3), true);
+            let packed = PackedNode::new(&node);
+            let at_point = point.bound(kind, &packed);
+            let general = Receiver { bbox: Aabb::point(p.0), normal: sphere, view: Cone::of(p.1), material, kd: kd(p.3) };
+            let reference = cluster_bound(kind, &general, &node);
+            prop_assert!(
+                (at_point - reference).abs() <= 1e-4 * reference || at_point == reference,
+                "{kind:?}: point bound {at_point} against general {reference}"
+            );
+            let exact = single(&(p.0, p.1, 1.0, p.3), &mut g);
+            if exact.is_finite() {
+                prop_assert!(exact <= at_point as f64 * (1.0 + SLACK as f64), "{kind:?}: point sum {exact} > bound {at_point}");
             }
         }
     }

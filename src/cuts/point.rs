@@ -32,12 +32,23 @@ pub struct PointReceiver<'a> {
     /// For a Ward lobe seen from above the surface: the view direction, and the factor
     /// 1 / (4 pi alpha^2 sqrt(cos_o)) of its bound.
     ward: Option<(Vec3A, f32)>,
+    /// A scattering point in a medium: a diffuse receiver whose cosine is 1 toward every
+    /// light (`ShadingPoint::in_medium`), bounded as if every node held the point.
+    volume: bool,
 }
 
 impl<'a> PointReceiver<'a> {
     /// The shading point at `p` with unit normal `n` and unit direction `wo` toward the
-    /// viewer, of `material` with diffuse reflectance `kd` (texture applied).
-    pub fn new(p: Vec3, n: Vec3, wo: Vec3, material: &'a Material, kd: Vec3) -> PointReceiver<'a> {
+    /// viewer, of `material` with diffuse reflectance `kd` (texture applied); or, if
+    /// `volume`, a scattering point of a medium (`n` unused, `material` diffuse).
+    pub fn new(
+        p: Vec3,
+        n: Vec3,
+        wo: Vec3,
+        material: &'a Material,
+        kd: Vec3,
+        volume: bool,
+    ) -> PointReceiver<'a> {
         let frame = |axis: Vec3| {
             let f = ConeFrame::new(Cone::of(axis));
             (f, f.abs_rotation())
@@ -60,9 +71,10 @@ impl<'a> PointReceiver<'a> {
             receiver: Receiver::point(p, n, wo, material, kd),
             p: p.into(),
             kd: kd.into(),
-            normal: frame(n),
+            normal: frame(if volume { Vec3::Z } else { n }),
             mirror,
             ward,
+            volume,
         }
     }
 
@@ -165,7 +177,9 @@ impl<'a> PointReceiver<'a> {
         if g == 0.0 {
             return 0.0;
         }
-        let inside = self.inside(kind, node);
+        // Inside the node's box every direction is possible: the cosine's bound is 1, as it
+        // always is for a point in a medium.
+        let inside = self.volume || self.inside(kind, node);
         let m = self.material_bound(kind, node, if inside { 1.0 } else { normal }, inside);
         // A channel without intensity contributes nothing, even where M has no finite bound.
         let mi = Vec3A::select(

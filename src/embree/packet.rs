@@ -81,7 +81,7 @@ macro_rules! packet {
             let mut packet = sys::$packet::default();
             let mut valid = Valid([0i32; $width]);
             for (lane, ray) in rays.iter().enumerate() {
-                let raw = raw_ray(ray.origin, ray.dir, ray.tfar);
+                let raw = raw_ray(ray.origin, ray.dir, ray.tfar, ray.time);
                 packet.org_x[lane] = raw.org_x;
                 packet.org_y[lane] = raw.org_y;
                 packet.org_z[lane] = raw.org_z;
@@ -207,7 +207,7 @@ mod tests {
                 }
             }
         }
-        let scene = Scene::new(device, &positions, &triangles).unwrap();
+        let scene = Scene::new(device, &positions, &triangles, &[]).unwrap();
         let mut rng = Rng::new(3, Stream::Camera, &[0x9a]);
         let mut rays = Vec::new();
         for k in 0..1001 {

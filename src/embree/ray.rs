@@ -22,17 +22,21 @@ pub struct Ray {
     pub origin: Vec3,
     /// Unit direction.
     pub dir: Vec3,
+    /// When the ray is traced, as a fraction of the shutter interval: 0 at shutter open, 1 at
+    /// close (Embree's time range). 0 in a scene without motion.
+    pub time: f32,
 }
 
 impl Ray {
     /// A ray leaving surface point `p` (geometric normal `ng`, any orientation) along unit
     /// `dir`, its origin moved off the surface to the side `dir` points into by the offset
-    /// rule of shadow rays.
-    pub fn leaving(p: Vec3, ng: Vec3, dir: Vec3) -> Ray {
+    /// rule of shadow rays, at shutter time `time`.
+    pub fn leaving(p: Vec3, ng: Vec3, dir: Vec3, time: f32) -> Ray {
         let side = if ng.dot(dir) >= 0.0 { 1.0 } else { -1.0 };
         Ray {
             origin: p + ng * (side * offset_scale(p)),
             dir,
+            time,
         }
     }
 }
@@ -59,6 +63,8 @@ pub struct ShadowRay {
     pub(super) origin: Vec3,
     pub(super) dir: Vec3,
     pub(super) tfar: f32,
+    /// Shutter time, as [`Ray::time`].
+    pub(super) time: f32,
 }
 
 impl ShadowRay {
@@ -81,12 +87,14 @@ impl ShadowRay {
                 origin,
                 dir: Vec3::Z,
                 tfar: 0.0,
+                time: 0.0,
             };
         }
         ShadowRay {
             origin,
             dir: d / dist,
             tfar: (dist - offset_scale(light)).max(0.0),
+            time: 0.0,
         }
     }
 
@@ -97,7 +105,19 @@ impl ShadowRay {
             origin: Self::lifted_origin(p, ng, dir),
             dir,
             tfar: f32::INFINITY,
+            time: 0.0,
         }
+    }
+
+    /// The same ray traced at shutter time `time` (a fraction of the shutter, as
+    /// [`Ray::time`]); rays are built at time 0.
+    pub fn at_time(self, time: f32) -> ShadowRay {
+        ShadowRay { time, ..self }
+    }
+
+    /// The shutter time the ray is traced at.
+    pub fn time(&self) -> f32 {
+        self.time
     }
 
     /// The offset origin, scene units: for tracing the ray against a few triangles outside

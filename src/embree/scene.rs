@@ -19,6 +19,9 @@ pub struct Scene {
     pub(super) raw: sys::RTCScene,
     /// Triangles in the scene.
     pub(super) triangles: usize,
+    /// With motion: for each geometry id, the scene indices of its triangles (static ones
+    /// first, then the moving ones). Empty without motion: one geometry, in the given order.
+    prims: Vec<Vec<u32>>,
     /// Keeps the device alive for as long as the scene.
     _device: Arc<Device>,
 }
@@ -32,7 +35,19 @@ unsafe impl Sync for Scene {}
 impl Scene {
     /// Builds and commits a scene of `triangles` (indices into `positions`). Positions must be
     /// finite and indices in range (the scene loader checks both and reports the input line).
-    pub fn new(device: Arc<Device>, positions: &[Vec3], triangles: &[[u32; 3]]) -> Result<Scene> {
+    ///
+    /// `motion` is empty for a static scene, or holds each vertex's displacement over the
+    /// shutter (scene units): vertex i is at `positions[i]` at shutter open (ray time 0) and
+    /// moves linearly to `positions[i] + motion[i]` at close (ray time 1). The triangles with
+    /// a moving vertex go into a second geometry with two time steps (Embree interpolates
+    /// linearly between them, `rtcSetGeometryTimeStepCount`), so that a static scene, and the
+    /// static part of a moving one, pay nothing for motion.
+    pub fn new(
+        device: Arc<Device>,
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        motion: &[Vec3],
+    ) -> Result<Scene> {
         if triangles
             .iter()
             .flatten()
@@ -40,65 +55,113 @@ impl Scene {
         {
             return Err(Error::Internal("triangle index out of range".into()));
         }
+        if !motion.is_empty() && motion.len() != positions.len() {
+            return Err(Error::Internal("one displacement per vertex".into()));
+        }
+        let moves = |t: &[u32; 3]| {
+            !motion.is_empty() && t.iter().any(|&i| motion[i as usize] != Vec3::ZERO)
+        };
+        let (moving, fixed): (Vec<u32>, Vec<u32>) =
+            (0..triangles.len() as u32).partition(|&i| moves(&triangles[i as usize]));
         // SAFETY: `device.raw` is a live device.
         let raw = unsafe { sys::rtcNewScene(device.raw) };
         device.check("rtcNewScene")?;
-        let scene = Scene {
+        let mut scene = Scene {
             raw,
             triangles: triangles.len(),
+            prims: Vec::new(),
             _device: device,
         };
-        let device = &scene._device;
         // SAFETY: `scene.raw` is a live scene of this device.
         unsafe {
             sys::rtcSetSceneFlags(scene.raw, sys::RTC_SCENE_FLAG_ROBUST);
             sys::rtcSetSceneBuildQuality(scene.raw, sys::RTC_BUILD_QUALITY_HIGH);
         }
-        if !triangles.is_empty() {
-            // SAFETY: a live device; the geometry is released below after attaching it.
-            let geom = unsafe { sys::rtcNewGeometry(device.raw, sys::RTC_GEOMETRY_TYPE_TRIANGLE) };
-            device.check("rtcNewGeometry")?;
-            // SAFETY: Embree allocates the buffers (with the padding it needs) for exactly
-            // `positions.len()` float3 and `triangles.len()` uint3 items; we write exactly that
-            // many, through pointers it returned non-null.
-            unsafe {
-                let vertices = sys::rtcSetNewGeometryBuffer(
+        if moving.is_empty() {
+            // One geometry in the given order: a hit's primitive id is the triangle's index.
+            scene.attach(positions, &[], triangles)?;
+        } else {
+            let pick = |ids: &[u32]| -> Vec<[u32; 3]> {
+                ids.iter().map(|&i| triangles[i as usize]).collect()
+            };
+            let closing: Vec<Vec3> = positions.iter().zip(motion).map(|(p, d)| *p + *d).collect();
+            for (ids, closing) in [(fixed, &[][..]), (moving, &closing[..])] {
+                if ids.is_empty() {
+                    continue;
+                }
+                let id = scene.attach(positions, closing, &pick(&ids))?;
+                debug_assert_eq!(id as usize, scene.prims.len());
+                scene.prims.push(ids);
+            }
+        }
+        // SAFETY: a live scene; after this call it is never modified again.
+        unsafe { sys::rtcCommitScene(scene.raw) };
+        scene._device.check("rtcCommitScene")?;
+        Ok(scene)
+    }
+
+    /// Attaches one triangle geometry to the uncommitted scene: static, or with a second time
+    /// step at `closing` (the vertices at shutter close) when that is not empty. Returns its
+    /// geometry id.
+    fn attach(&self, positions: &[Vec3], closing: &[Vec3], triangles: &[[u32; 3]]) -> Result<u32> {
+        if triangles.is_empty() {
+            return Ok(0);
+        }
+        let device = &self._device;
+        // SAFETY: a live device; the geometry is released below after attaching it.
+        let geom = unsafe { sys::rtcNewGeometry(device.raw, sys::RTC_GEOMETRY_TYPE_TRIANGLE) };
+        device.check("rtcNewGeometry")?;
+        let steps: &[&[Vec3]] = if closing.is_empty() {
+            &[positions]
+        } else {
+            &[positions, closing]
+        };
+        // SAFETY: `geom` is a live, uncommitted geometry; Embree allocates each buffer (with
+        // the padding it needs) for exactly the number of float3 / uint3 items we ask for, and
+        // we write exactly that many, through pointers it returned non-null. Slot k of the
+        // vertex buffer is time step k (set before the buffers, as Embree requires).
+        unsafe {
+            sys::rtcSetGeometryTimeStepCount(geom, steps.len() as u32);
+            for (slot, vertices) in steps.iter().enumerate() {
+                let buffer = sys::rtcSetNewGeometryBuffer(
                     geom,
                     sys::RTC_BUFFER_TYPE_VERTEX,
-                    0,
+                    slot as u32,
                     sys::RTC_FORMAT_FLOAT3,
                     12,
-                    positions.len(),
+                    vertices.len(),
                 ) as *mut [f32; 3];
-                let indices = sys::rtcSetNewGeometryBuffer(
-                    geom,
-                    sys::RTC_BUFFER_TYPE_INDEX,
-                    0,
-                    sys::RTC_FORMAT_UINT3,
-                    12,
-                    triangles.len(),
-                ) as *mut [u32; 3];
-                if vertices.is_null() || indices.is_null() {
+                if buffer.is_null() {
                     sys::rtcReleaseGeometry(geom);
                     device.check("rtcSetNewGeometryBuffer")?;
                     return Err(Error::Embree("cannot allocate geometry buffers".into()));
                 }
-                for (i, p) in positions.iter().enumerate() {
-                    vertices.add(i).write(p.to_array());
+                for (i, p) in vertices.iter().enumerate() {
+                    buffer.add(i).write(p.to_array());
                 }
-                for (i, t) in triangles.iter().enumerate() {
-                    indices.add(i).write(*t);
-                }
-                sys::rtcCommitGeometry(geom);
-                sys::rtcAttachGeometry(scene.raw, geom);
-                sys::rtcReleaseGeometry(geom);
             }
+            let indices = sys::rtcSetNewGeometryBuffer(
+                geom,
+                sys::RTC_BUFFER_TYPE_INDEX,
+                0,
+                sys::RTC_FORMAT_UINT3,
+                12,
+                triangles.len(),
+            ) as *mut [u32; 3];
+            if indices.is_null() {
+                sys::rtcReleaseGeometry(geom);
+                device.check("rtcSetNewGeometryBuffer")?;
+                return Err(Error::Embree("cannot allocate geometry buffers".into()));
+            }
+            for (i, t) in triangles.iter().enumerate() {
+                indices.add(i).write(*t);
+            }
+            sys::rtcCommitGeometry(geom);
+            let id = sys::rtcAttachGeometry(self.raw, geom);
+            sys::rtcReleaseGeometry(geom);
             device.check("building the triangle geometry")?;
+            Ok(id)
         }
-        // SAFETY: a live scene; after this call it is never modified again.
-        unsafe { sys::rtcCommitScene(scene.raw) };
-        device.check("rtcCommitScene")?;
-        Ok(scene)
     }
 
     /// Whether Embree reported an error since the scene was committed: the query calls
@@ -111,7 +174,7 @@ impl Scene {
     /// The closest hit of `ray` in `(0, inf)`, if any.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let mut rayhit = sys::RTCRayHit {
-            ray: raw_ray(ray.origin, ray.dir, f32::INFINITY),
+            ray: raw_ray(ray.origin, ray.dir, f32::INFINITY, ray.time),
             hit: sys::RTCHit {
                 geomID: INVALID_ID,
                 primID: INVALID_ID,
@@ -137,9 +200,13 @@ impl Scene {
         // Embree's unnormalised Ng points to the counter-clockwise front side (checked by the
         // test below), which is what `Hit::ng` promises.
         let ng = Vec3::new(rayhit.hit.Ng_x, rayhit.hit.Ng_y, rayhit.hit.Ng_z).normalize_or_zero();
+        let prim = match self.prims.get(rayhit.hit.geomID as usize) {
+            Some(ids) => ids[rayhit.hit.primID as usize],
+            None => rayhit.hit.primID,
+        };
         Some(Hit {
             t: rayhit.ray.tfar,
-            prim: rayhit.hit.primID,
+            prim,
             u: rayhit.hit.u,
             v: rayhit.hit.v,
             ng,
@@ -156,7 +223,7 @@ impl Scene {
         if ray.is_empty() {
             return false;
         }
-        let mut raw = raw_ray(ray.origin, ray.dir, ray.tfar);
+        let mut raw = raw_ray(ray.origin, ray.dir, ray.tfar, ray.time);
         #[cfg(not(embree4))]
         {
             let mut context = intersect_context();
@@ -193,7 +260,7 @@ impl Scene {
         STREAM.with_borrow_mut(|stream| {
             stream.clear();
             stream.extend(rays.iter().map(|r| {
-                let mut raw = raw_ray(r.origin, r.dir, r.tfar);
+                let mut raw = raw_ray(r.origin, r.dir, r.tfar, r.time);
                 if r.is_empty() {
                     // tnear > tfar: Embree skips the ray, and tfar stays >= 0 (unoccluded).
                     raw.tnear = 1.0;
@@ -235,7 +302,7 @@ impl Drop for Scene {
 }
 
 /// An Embree ray with every field set explicitly (mask all ones: Embree 4 tests it).
-pub(super) fn raw_ray(origin: Vec3, dir: Vec3, tfar: f32) -> sys::RTCRay {
+pub(super) fn raw_ray(origin: Vec3, dir: Vec3, tfar: f32, time: f32) -> sys::RTCRay {
     sys::RTCRay {
         org_x: origin.x,
         org_y: origin.y,
@@ -244,7 +311,7 @@ pub(super) fn raw_ray(origin: Vec3, dir: Vec3, tfar: f32) -> sys::RTCRay {
         dir_x: dir.x,
         dir_y: dir.y,
         dir_z: dir.z,
-        time: 0.0,
+        time,
         tfar,
         mask: u32::MAX,
         id: 0,
@@ -272,7 +339,7 @@ mod tests {
     fn unit_triangle() -> Scene {
         let device = Arc::new(Device::new(1).unwrap());
         // Counter-clockwise seen from +z: the front normal is +z.
-        Scene::new(device, &[Vec3::ZERO, Vec3::X, Vec3::Y], &[[0, 1, 2]]).unwrap()
+        Scene::new(device, &[Vec3::ZERO, Vec3::X, Vec3::Y], &[[0, 1, 2]], &[]).unwrap()
     }
 
     #[test]
@@ -282,6 +349,7 @@ mod tests {
             .intersect(&Ray {
                 origin: Vec3::new(0.25, 0.5, 2.0),
                 dir: -Vec3::Z,
+                time: 0.0,
             })
             .unwrap();
         assert!((hit.t - 2.0).abs() < 1e-6);
@@ -292,10 +360,55 @@ mod tests {
             scene
                 .intersect(&Ray {
                     origin: Vec3::new(0.8, 0.8, 2.0),
-                    dir: -Vec3::Z
+                    dir: -Vec3::Z,
+                    time: 0.0,
                 })
                 .is_none()
         );
+    }
+
+    #[test]
+    fn moving_triangles_are_hit_where_they_are_at_the_ray_time_under_their_own_index() {
+        let device = Arc::new(Device::new(1).unwrap());
+        // Triangle 0 moves by 10 along x over the shutter; triangle 1, beside it, stays.
+        let positions = [
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::Y,
+            Vec3::new(5.0, 0.0, 0.0),
+            Vec3::new(6.0, 0.0, 0.0),
+            Vec3::new(5.0, 1.0, 0.0),
+        ];
+        let motion = [Vec3::new(10.0, 0.0, 0.0); 3]
+            .into_iter()
+            .chain([Vec3::ZERO; 3])
+            .collect::<Vec<_>>();
+        let scene = Scene::new(device, &positions, &[[3, 4, 5], [0, 1, 2]], &motion).unwrap();
+        let down = |x: f32, time: f32| {
+            scene
+                .intersect(&Ray {
+                    origin: Vec3::new(x, 0.25, 2.0),
+                    dir: -Vec3::Z,
+                    time,
+                })
+                .map(|h| h.prim)
+        };
+        // The moving triangle is index 1 of the list, at x in [0, 1] at open, [5, 6] half way
+        // (where it overlaps the static one), [10, 11] at close.
+        assert_eq!(down(0.25, 0.0), Some(1));
+        assert_eq!(down(0.25, 1.0), None);
+        assert_eq!(down(10.25, 1.0), Some(1));
+        assert_eq!(down(5.25, 0.0), Some(0));
+        assert_eq!(down(5.25, 0.25), Some(0));
+        // Shadow rays at their own times.
+        let up = ShadowRay::to_point(
+            Vec3::new(10.25, 0.25, -1.0),
+            Vec3::Z,
+            Vec3::new(10.25, 0.25, 3.0),
+        );
+        assert!(!scene.occluded(&up));
+        assert!(scene.occluded(&up.at_time(1.0)));
+        assert!(!scene.occluded(&up.at_time(0.5)));
     }
 
     #[test]

@@ -151,7 +151,16 @@ impl<'a> GatherTree<'a> {
                 GatherNode {
                     strength: p.strength,
                     bbox: Aabb::point(p.sp.p),
-                    normal: Cone::of(p.sp.n),
+                    // A point in a medium scatters toward every direction: its cone of
+                    // "normals" is the whole sphere, so its cosine is bounded by 1.
+                    normal: if p.sp.volume {
+                        Cone {
+                            axis: Vec3::Z,
+                            half_angle: std::f32::consts::PI,
+                        }
+                    } else {
+                        Cone::of(p.sp.n)
+                    },
                     view: Cone::of(p.sp.wo),
                     kd: p.sp.kd,
                     children: None,
@@ -207,6 +216,10 @@ mod tests {
                 emission: Vec3::ZERO,
                 material,
                 front: true,
+                time: 0.0,
+                tint: Vec3::ONE,
+                medium: None,
+                volume: false,
             },
             strength: 0.1 + f(),
             sample,

@@ -236,6 +236,7 @@ mod tests {
             uvs: vec![Vec2::ZERO; 6],
             triangles: vec![[0, 2, 1], [3, 5, 4]],
             triangle_materials: vec![0, 1],
+            motion: Vec::new(),
         };
         (g, vec![m, d])
     }
@@ -308,6 +309,7 @@ mod tests {
             uvs: vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y],
             triangles: vec![[0, 1, 2], [0, 2, 3]],
             triangle_materials: vec![0, 0],
+            motion: Vec::new(),
         };
         (g, vec![m], vec![texture])
     }

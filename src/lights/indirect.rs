@@ -255,7 +255,7 @@ pub fn instant_radiosity(
             }
             flux *= rho / keep;
             let dir = to_frame(n, square_to_cosine_hemisphere(next2(&mut rng)));
-            ray = Ray::leaving(y, hit.ng, dir);
+            ray = Ray::leaving(y, hit.ng, dir, 0.0);
         }
     }
     // Each path carried the whole flux; the VPLs share it among the paths.
@@ -306,10 +306,14 @@ fn emit(e: &Emitter, rng: &mut Rng, centre: Vec3, radius: f32) -> Ray {
         Kind::Omni(p) => Ray {
             origin: p,
             dir: square_to_sphere(next2(rng)),
+            time: 0.0,
         },
-        Kind::Oriented(p, n) => {
-            Ray::leaving(p, n, to_frame(n, square_to_cosine_hemisphere(next2(rng))))
-        }
+        Kind::Oriented(p, n) => Ray::leaving(
+            p,
+            n,
+            to_frame(n, square_to_cosine_hemisphere(next2(rng))),
+            0.0,
+        ),
         Kind::Directional(d) => {
             let disk = square_to_disk(next2(rng)) * radius;
             let (t, b) = d.any_orthonormal_pair();
@@ -318,6 +322,7 @@ fn emit(e: &Emitter, rng: &mut Rng, centre: Vec3, radius: f32) -> Ray {
             Ray {
                 origin: centre - d * back + t * disk.x + b * disk.y,
                 dir: d,
+                time: 0.0,
             }
         }
     }

@@ -260,7 +260,7 @@ impl<'a> Donikian06<'a> {
         for y in y0..y1 {
             for x in x0..x1 {
                 let mut points = Vec::new();
-                for eye in eye_rays(&self.camera, film.width, film.spp, self.seed, (x, y)) {
+                for eye in eye_rays(&self.camera, film.width, film.spp, self.seed, (x, y), false) {
                     if let Some(hit) = self.rays.intersect(&eye.ray) {
                         points.push((ShadingPoint::new(self.scene, &eye.ray, &hit), eye.weight));
                     }

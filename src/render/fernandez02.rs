@@ -259,7 +259,11 @@ impl<'a> Fernandez02<'a> {
         let mut calls = 0;
         for _ in 0..LAYERS {
             calls += 1;
-            let Some(hit) = self.rays.intersect(&Ray { origin, dir }) else {
+            let Some(hit) = self.rays.intersect(&Ray {
+                origin,
+                dir,
+                time: 0.0,
+            }) else {
                 break;
             };
             if travelled + hit.t >= tfar {

@@ -419,6 +419,10 @@ mod tests {
                 emission: Vec3::ZERO,
                 material: &material,
                 front: true,
+                time: 0.0,
+                tint: Vec3::ONE,
+                medium: None,
+                volume: false,
             };
             let mut contributes = false;
             sp.for_each_term(&set, |_, t, i| {
@@ -445,7 +449,7 @@ mod tests {
         let lights = lights();
         let trees = LightTrees::build(&lights, 1, 1);
         let device = Arc::new(embree::Device::new(1).unwrap());
-        let rays = embree::Scene::new(device, &[], &[]).unwrap();
+        let rays = embree::Scene::new(device, &[], &[], &[]).unwrap();
         let bvh = LightBvh {
             lights: &lights,
             trees: &trees,
@@ -468,6 +472,10 @@ mod tests {
             emission: Vec3::ZERO,
             material: &glossy,
             front: true,
+            time: 0.0,
+            tint: Vec3::ONE,
+            medium: None,
+            volume: false,
         };
         let (reached, dead) = bvh.light_probabilities(&sp);
         assert!(

@@ -51,7 +51,7 @@ use crate::embree::{OcclusionTime, Tracing, ticks};
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelSamples};
 use crate::sampling::{Rng, Stream};
-use crate::scene::{Camera, MethodSettings};
+use crate::scene::{Camera, Medium, MethodSettings, Placement};
 
 /// Which pixels to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -206,6 +206,9 @@ pub fn render_observed(
     options: &RenderOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<RenderOutput> {
+    if let Some(why) = prepared.scene.unsupported(options.integrator.method()) {
+        return Err(Error::Usage(why));
+    }
     let film = prepared.scene.film;
     let pixels = options
         .selection
@@ -369,6 +372,53 @@ fn integrator<'a>(
     }
 }
 
+/// Appends the scattering points of eye ray `eye` in `medium`, over its path through the
+/// medium's box up to distance `tmax` (its surface hit, or infinity), as gather points:
+/// `medium.gather_points` of them, one per stratum of the chosen placement, jittered
+/// (stream `Medium`, keyed by pixel and eye ray). Each estimates the single-scattering
+/// integral over its stratum (PBRT 3rd ed., section 15.2): its strength is the eye ray's
+/// weight over (N pdf(t)), its tint the transmittance from the eye to it, and its M
+/// sigma_s / (4 pi) (see [`ShadingPoint::in_medium`]).
+fn scattering_points<'a>(
+    medium: &'a Medium,
+    eye: &SensorSample,
+    tmax: f32,
+    seed: u64,
+    pixel: u64,
+    points: &mut Vec<GatherPoint<'a>>,
+) {
+    let Some((t0, t1)) = medium.segment(eye.ray.origin, eye.ray.dir, tmax) else {
+        return;
+    };
+    let n = medium.gather_points;
+    let mut rng = Rng::new(seed, Stream::Medium, &[pixel, eye.sample as u64]);
+    let sigma_t = medium.sigma_t();
+    let length = t1 - t0;
+    // Placement in transmittance: distances drawn by the density sigma e^(-sigma t) truncated
+    // to the segment, sigma the mean extinction over the channels, so that every point
+    // carries the same share of the light scattered toward the eye; in distance, uniform.
+    let sigma = sigma_t.element_sum() / 3.0;
+    let by_transmittance = medium.placement == Placement::Transmittance && sigma * length > 1e-4;
+    let total = 1.0 - (-sigma * length).exp();
+    for k in 0..n {
+        let u = (k as f32 + rng.next_f32()) / n as f32;
+        let (t, weight) = if by_transmittance {
+            // The inverse of F(t) = (1 - e^(-sigma t)) / total; 1 / pdf = total / (sigma e^(-sigma t)).
+            let t = (-(1.0 - u * total).ln() / sigma).min(length);
+            (t, total / (sigma * (-sigma * t).exp()))
+        } else {
+            (u * length, length)
+        };
+        let p = eye.ray.origin + eye.ray.dir * (t0 + t);
+        let tint = (-sigma_t * t).exp();
+        points.push(GatherPoint {
+            sp: ShadingPoint::in_medium(p, eye.ray.dir, eye.ray.time, tint, medium),
+            strength: eye.weight * weight / n as f32,
+            sample: eye.sample,
+        });
+    }
+}
+
 /// One pixel: its eye rays ([`eye_rays`]) traced, emission and background weighed in
 /// directly, the hits handed to the integrator as gather points (in `points`, reused between
 /// pixels); with the mean size of its cuts and whether one stopped at `max_cut`.
@@ -386,9 +436,19 @@ fn pixel<'a>(
     let film = prepared.scene.film;
     points.clear();
     let mut direct = Vec3::ZERO;
-    for eye in eye_rays(camera, film.width, film.spp, seed, (x, y)) {
+    let motion = prepared.scene.view.shutter_open() && prepared.scene.geometry.moves();
+    let medium = prepared.scene.medium.as_ref();
+    let index = y as u64 * film.width as u64 + x as u64;
+    for eye in eye_rays(camera, film.width, film.spp, seed, (x, y), motion) {
         counters.eye_rays += 1;
-        match prepared.rays.intersect(&eye.ray) {
+        let hit = prepared.rays.intersect(&eye.ray);
+        if let Some(m) = medium {
+            let tmax = hit.map_or(f32::INFINITY, |h| h.t);
+            let before = points.len();
+            scattering_points(m, &eye, tmax, seed, index, points);
+            counters.shading_points += (points.len() - before) as u64;
+        }
+        match hit {
             Some(hit) => {
                 let sp = ShadingPoint::new(&prepared.scene, &eye.ray, &hit);
                 counters.shading_points += 1;
@@ -399,7 +459,12 @@ fn pixel<'a>(
                     sample: eye.sample,
                 });
             }
-            None => direct += prepared.scene.background(eye.ray.dir) * eye.weight,
+            None => {
+                let through = medium.map_or(Vec3::ONE, |m| {
+                    m.transmittance(eye.ray.origin, eye.ray.dir, f32::INFINITY)
+                });
+                direct += prepared.scene.background(eye.ray.dir) * through * eye.weight
+            }
         }
     }
     let key = PixelKey {

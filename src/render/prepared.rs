@@ -40,8 +40,12 @@ impl Prepared {
     pub fn new(scene: Scene, threads: usize) -> Result<Prepared> {
         let start = Instant::now();
         let device = Arc::new(embree::Device::new(threads)?);
-        let rays =
-            embree::Scene::new(device, &scene.geometry.positions, &scene.geometry.triangles)?;
+        let rays = embree::Scene::new(
+            device,
+            &scene.geometry.positions,
+            &scene.geometry.triangles,
+            &scene.geometry.motion,
+        )?;
         let bvh_seconds = start.elapsed().as_secs_f64();
 
         let start = Instant::now();
@@ -109,8 +113,12 @@ impl Prepared {
     ) -> Result<Prepared> {
         let start = Instant::now();
         let device = Arc::new(embree::Device::new(threads)?);
-        let rays =
-            embree::Scene::new(device, &scene.geometry.positions, &scene.geometry.triangles)?;
+        let rays = embree::Scene::new(
+            device,
+            &scene.geometry.positions,
+            &scene.geometry.triangles,
+            &scene.geometry.motion,
+        )?;
         let bvh_seconds = start.elapsed().as_secs_f64();
         Ok(Prepared {
             scene,

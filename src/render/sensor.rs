@@ -26,13 +26,16 @@ pub struct SensorSample {
 /// stratified, y the base-2 radical inverse, both randomised per pixel) so that any spp is
 /// well stratified. Lens positions, when the aperture is open: the Halton sequence in bases
 /// 3 and 5 under a per-pixel random shift (Cranley-Patterson rotation), drawn from their own
-/// stream so that a pinhole render's film positions do not depend on the lens.
+/// stream so that a pinhole render's film positions do not depend on the lens. Shutter
+/// times, when `motion` (the shutter is open and something moves): the base-7 radical
+/// inverse under a per-pixel random shift, from a stream of their own likewise; else 0.
 pub fn eye_rays(
     camera: &Camera,
     width: u32,
     spp: u32,
     seed: u64,
     (x, y): (u32, u32),
+    motion: bool,
 ) -> impl Iterator<Item = SensorSample> + '_ {
     let index = y as u64 * width as u64 + x as u64;
     let mut rng = Rng::new(seed, Stream::Camera, &[index]);
@@ -41,6 +44,7 @@ pub fn eye_rays(
         let mut lens = Rng::new(seed, Stream::Lens, &[index]);
         Vec2::new(lens.next_f32(), lens.next_f32())
     });
+    let time_shift = motion.then(|| Rng::new(seed, Stream::Time, &[index]).next_f32());
     let weight = 1.0 / spp as f32;
     (0..spp).map(move |s| {
         let offset = if spp == 1 {
@@ -59,7 +63,11 @@ pub fn eye_rays(
             }
             None => Vec2::splat(0.5),
         };
-        let ray = camera.lens_ray(film, lens);
+        let mut ray = camera.lens_ray(film, lens);
+        if let Some(shift) = time_shift {
+            // In [0, 1): the shutter's close is a time the geometry reaches, not one sampled.
+            ray.time = (radical_inverse(7, s) + shift).fract();
+        }
         SensorSample {
             sample: s,
             ray,

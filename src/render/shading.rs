@@ -8,7 +8,7 @@ use crate::cuts::{PointReceiver, Term};
 use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
 use crate::lighttree::LightKind;
-use crate::scene::{Material, Scene};
+use crate::scene::{ISOTROPIC_PHASE, Material, Medium, Scene, VOLUME_MATERIAL};
 
 /// A point being shaded.
 #[derive(Clone, Copy, Debug)]
@@ -27,6 +27,20 @@ pub struct ShadingPoint<'a> {
     pub material: &'a Material,
     /// Whether the viewer sees the front side of the triangle (where emitters emit).
     pub front: bool,
+    /// Shutter time of the eye ray (a fraction of the shutter, 0 without motion blur): its
+    /// shadow rays are traced at the same time, so that a moving occluder is where the eye
+    /// ray saw the scene (Walter et al. 2006, section 5: pairs interact at matching times).
+    pub time: f32,
+    /// The transmittance from the eye to the point, per channel (1 without a medium):
+    /// everything the point sends toward the viewer is attenuated by it.
+    pub tint: Vec3,
+    /// The medium, if the scene has one: every shadow ray is attenuated by its
+    /// transmittance.
+    pub medium: Option<&'a Medium>,
+    /// Whether this is a scattering point in the medium rather than a surface point. Its M
+    /// is sigma_s times the isotropic phase function, with no cosine (see
+    /// [`ShadingPoint::in_medium`]).
+    pub volume: bool,
 }
 
 /// M * G of one light toward a shading point (per channel; times the light's intensity, its
@@ -51,6 +65,8 @@ impl<'a> ShadingPoint<'a> {
         let front = hit.ng.dot(wo) >= 0.0;
         let n = if front { hit.ng } else { -hit.ng };
         let kd = scene.diffuse_at(tri, hit.u, hit.v);
+        let medium = scene.medium.as_ref();
+        let tint = medium.map_or(Vec3::ONE, |m| m.transmittance(ray.origin, ray.dir, hit.t));
         let emission = match material.emission_texture {
             Some(t) if front => {
                 material.emission * scene.textures[t].sample(scene.geometry.uv(tri, hit.u, hit.v))
@@ -65,21 +81,65 @@ impl<'a> ShadingPoint<'a> {
             emission,
             material,
             front,
+            time: ray.time,
+            tint,
+            medium,
+            volume: false,
         }
     }
 
-    /// Radiance emitted toward the viewer.
+    /// A scattering point at `p` in `medium`, on an eye ray of direction `dir` at shutter
+    /// time `time`, `tint` the transmittance from the eye to it. Single scattering toward
+    /// the eye from a light is sigma_s * phase * G * I * V * T(light to p) (PBRT 3rd ed.,
+    /// section 15.1), so M is sigma_s / (4 pi) in every direction. As a receiver it is a
+    /// diffuse surface of reflectance kd = pi * sigma_s / (4 pi) = sigma_s / 4 (M = kd / pi)
+    /// whose cosine is always 1: the bounds of surfaces hold for it with the normal's cosine
+    /// bounded by 1 (Walter et al. 2006, section 5: the phase function as the material
+    /// term, over the whole sphere of directions).
+    pub fn in_medium(
+        p: Vec3,
+        dir: Vec3,
+        time: f32,
+        tint: Vec3,
+        medium: &'a Medium,
+    ) -> ShadingPoint<'a> {
+        ShadingPoint {
+            p,
+            n: Vec3::ZERO,
+            wo: -dir,
+            kd: medium.sigma_s * (std::f32::consts::PI * ISOTROPIC_PHASE),
+            emission: Vec3::ZERO,
+            material: &VOLUME_MATERIAL,
+            front: false,
+            time,
+            tint,
+            medium: Some(medium),
+            volume: true,
+        }
+    }
+
+    /// Radiance emitted toward the viewer, as it reaches the viewer.
     pub fn emitted(&self) -> Vec3 {
         if self.front {
-            self.emission
+            self.emission * self.tint
         } else {
             Vec3::ZERO
         }
     }
 
+    /// What reaches the viewer of light arriving along unit `wi` from `distance` away
+    /// (infinity for a directional light), per channel: the transmittance of the medium
+    /// between the light and the point, and from the point to the viewer.
+    fn attenuation(&self, wi: Vec3, distance: f32) -> Vec3 {
+        match self.medium {
+            None => Vec3::ONE,
+            Some(m) => self.tint * m.transmittance(self.p, wi, distance),
+        }
+    }
+
     /// The receiver the lightcut at this point sees (its frames computed once per cut).
     pub fn point_receiver(&self) -> PointReceiver<'a> {
-        PointReceiver::new(self.p, self.n, self.wo, self.material, self.kd)
+        PointReceiver::new(self.p, self.n, self.wo, self.material, self.kd, self.volume)
     }
 
     /// M * G of light `index` of `kind` in `lights`.
@@ -121,7 +181,12 @@ impl<'a> ShadingPoint<'a> {
     }
 
     /// The material term M = f_r(w_i, w_o) max(0, n . w_i) for unit `wi` toward the light.
+    /// For a point in the medium, sigma_s times the phase function (see
+    /// [`in_medium`](Self::in_medium)).
     pub fn material_term(&self, wi: Vec3) -> Vec3 {
+        if self.volume {
+            return self.kd * std::f32::consts::FRAC_1_PI;
+        }
         let cos = self.n.dot(wi);
         if cos <= 0.0 {
             return Vec3::ZERO;
@@ -137,12 +202,13 @@ impl<'a> ShadingPoint<'a> {
         if dist2.is_nan() || dist2 <= 0.0 {
             return None;
         }
-        let wi = d / dist2.sqrt();
-        let mg = self.material_term(wi) / dist2;
+        let dist = dist2.sqrt();
+        let wi = d / dist;
+        let mg = self.material_term(wi) / dist2 * self.attenuation(wi, dist);
         nonzero(mg).then(|| LightTerm {
             mg,
             clamped: Vec3::ZERO,
-            ray: ShadowRay::to_point(self.p, self.n, light.position),
+            ray: ShadowRay::to_point(self.p, self.n, light.position).at_time(self.time),
         })
     }
 
@@ -154,12 +220,13 @@ impl<'a> ShadingPoint<'a> {
         if dist2.is_nan() || dist2 <= 0.0 {
             return None;
         }
-        let wi = d / dist2.sqrt();
+        let dist = dist2.sqrt();
+        let wi = d / dist;
         let emitter_cos = light.normal.dot(-wi);
         if emitter_cos <= 0.0 {
             return None;
         }
-        let m = self.material_term(wi);
+        let m = self.material_term(wi) * self.attenuation(wi, dist);
         let clamped_dist2 = dist2.max(light.clamp_distance_squared);
         let mg = m * (emitter_cos / clamped_dist2);
         let clamped = if clamped_dist2 > dist2 {
@@ -170,18 +237,18 @@ impl<'a> ShadingPoint<'a> {
         nonzero(mg).then(|| LightTerm {
             mg,
             clamped,
-            ray: ShadowRay::to_point(self.p, self.n, light.position),
+            ray: ShadowRay::to_point(self.p, self.n, light.position).at_time(self.time),
         })
     }
 
     /// M * G of a directional light (G = 1), and the shadow ray toward it.
     pub fn directional(&self, light: &DirectionalLight) -> Option<LightTerm> {
         let wi = -light.direction;
-        let mg = self.material_term(wi);
+        let mg = self.material_term(wi) * self.attenuation(wi, f32::INFINITY);
         nonzero(mg).then(|| LightTerm {
             mg,
             clamped: Vec3::ZERO,
-            ray: ShadowRay::to_direction(self.p, self.n, wi),
+            ray: ShadowRay::to_direction(self.p, self.n, wi).at_time(self.time),
         })
     }
 }

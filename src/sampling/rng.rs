@@ -36,6 +36,10 @@ pub enum Stream {
     Environments = 14,
     /// Light draws of the adaptive passes (`donikian06`).
     Adaptive = 15,
+    /// Shutter times of eye rays (motion blur).
+    Time = 16,
+    /// Positions of scattering points along eye rays in a participating medium.
+    Medium = 17,
 }
 
 /// SplitMix64 (Steele, Lea, Flood 2014): a fast generator whose output mixer also serves to

@@ -109,7 +109,8 @@ impl Camera {
     }
 
     /// The eye ray through film position `film` leaving the lens at `lens` (a point of the
-    /// unit square, mapped uniformly onto the aperture disk; (0.5, 0.5) is the centre).
+    /// unit square, mapped uniformly onto the aperture disk; (0.5, 0.5) is the centre), at
+    /// shutter time 0 (the sensor sets the time).
     pub fn lens_ray(&self, film: Vec2, lens: Vec2) -> Ray {
         let sx = 2.0 * film.x / self.width - 1.0;
         let sy = 1.0 - 2.0 * film.y / self.height;
@@ -118,6 +119,7 @@ impl Camera {
             return Ray {
                 origin: self.position,
                 dir: through.normalize(),
+                time: 0.0,
             };
         }
         // `through` has unit length along the view direction: the ray from the centre meets
@@ -128,6 +130,7 @@ impl Camera {
         Ray {
             origin,
             dir: (focus - origin).normalize(),
+            time: 0.0,
         }
     }
 }

@@ -36,6 +36,8 @@ pub struct SceneFile {
     pub sun: Option<Spanned<SunSection>>,
     /// `[indirect]`.
     pub indirect: Option<Spanned<IndirectSection>>,
+    /// `[medium]`.
+    pub medium: Option<Spanned<MediumSection>>,
     /// `[render]`.
     #[serde(default)]
     pub render: RenderSection,
@@ -77,6 +79,9 @@ pub struct CameraSection {
     /// Distance of the plane of focus along the view direction, world units (default: the
     /// distance to `look_at`).
     pub focus_distance: Option<f32>,
+    /// `[open, close]`: the interval the shutter is open over (default `[0, 0]`: no motion
+    /// blur). Meshes move from their OBJ position at open to `translate_end` at close.
+    pub shutter: Option<Spanned<Vec<f32>>>,
 }
 
 fn y_up() -> Spanned<Triple> {
@@ -128,6 +133,8 @@ pub struct MeshSection {
     pub obj: String,
     /// If given, every face of this mesh uses the material of this name.
     pub material: Option<String>,
+    /// How far the mesh moves over the shutter, scene units (default: it stays put).
+    pub translate_end: Option<Spanned<Triple>>,
 }
 
 /// `[[material]]`: defines a material, or overrides the MTL material of the same name.
@@ -313,6 +320,34 @@ fn default_bounces() -> Spanned<i64> {
 
 fn default_clamp() -> Spanned<f32> {
     Spanned::new(0..0, 0.01)
+}
+
+/// `[medium]`: a homogeneous participating medium in a box, single scattering with the
+/// isotropic phase function.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MediumSection {
+    /// Absorption coefficient per channel, per scene unit.
+    pub sigma_a: Spanned<Triple>,
+    /// Scattering coefficient per channel, per scene unit.
+    pub sigma_s: Spanned<Triple>,
+    /// `[[x0, y0, z0], [x1, y1, z1]]`, the box holding the medium (default: the scene's
+    /// bounds).
+    pub bounds: Option<Spanned<Vec<Triple>>>,
+    /// Scattering points per eye ray along its path through the medium.
+    #[serde(default = "default_gather_points")]
+    pub gather_points: Spanned<i64>,
+    /// `"transmittance"` (default) or `"distance"`: how the scattering points are spread.
+    #[serde(default = "default_placement")]
+    pub placement: super::medium::Placement,
+}
+
+fn default_placement() -> super::medium::Placement {
+    super::medium::Placement::Transmittance
+}
+
+fn default_gather_points() -> Spanned<i64> {
+    Spanned::new(0..0, 16)
 }
 
 /// `[render]`.

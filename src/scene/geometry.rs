@@ -15,14 +15,39 @@ pub struct Geometry {
     pub triangles: Vec<[u32; 3]>,
     /// Each triangle's index into `Scene::materials`.
     pub triangle_materials: Vec<u32>,
+    /// Empty in a static scene; else each vertex's displacement over the shutter, scene
+    /// units: vertex i is at `positions[i]` at shutter open and moves linearly to
+    /// `positions[i] + motion[i]` at close (zero for the vertices of static meshes).
+    pub motion: Vec<Vec3>,
 }
 
 impl Geometry {
-    /// The box around every vertex (`Aabb::EMPTY` without vertices).
+    /// The box around every vertex over the whole shutter (`Aabb::EMPTY` without
+    /// vertices).
     pub fn bounds(&self) -> Aabb {
+        let closing = self
+            .motion
+            .iter()
+            .zip(&self.positions)
+            .map(|(d, p)| *p + *d);
         self.positions
             .iter()
-            .fold(Aabb::EMPTY, |b, &p| b.union(Aabb::point(p)))
+            .copied()
+            .chain(closing)
+            .fold(Aabb::EMPTY, |b, p| b.union(Aabb::point(p)))
+    }
+
+    /// Whether any triangle moves during the shutter.
+    pub fn moves(&self) -> bool {
+        self.motion.iter().any(|d| *d != Vec3::ZERO)
+    }
+
+    /// Whether triangle `tri` moves during the shutter.
+    pub fn triangle_moves(&self, tri: usize) -> bool {
+        !self.motion.is_empty()
+            && self.triangles[tri]
+                .iter()
+                .any(|&i| self.motion[i as usize] != Vec3::ZERO)
     }
 
     /// Radius of the sphere around the vertices' box (half its diagonal; 0 without

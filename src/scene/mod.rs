@@ -6,6 +6,7 @@ mod file;
 mod fingerprint;
 mod geometry;
 mod material;
+mod medium;
 mod obj;
 mod settings;
 mod texture;
@@ -20,6 +21,7 @@ pub use file::SceneFile;
 pub use fingerprint::{FileHash, Fingerprint};
 pub use geometry::Geometry;
 pub use material::{Lobe, Material};
+pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
 pub use settings::{
     DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, Method, MethodSettings, Origin, Settings,
 };
@@ -33,9 +35,10 @@ use crate::lights::{
 };
 use crate::limits::{
     BYTES_PER_LIGHT, BYTES_PER_PIXEL, MAX_BOUNCES, MAX_COORDINATE, MAX_FILM_PIXELS,
-    MAX_INTENSITY_TIMES_DIAGONAL_SQUARED, MAX_LIGHTS, MAX_SPP, MAX_TOTAL_INTENSITY,
-    exceeds_available_memory, format_bytes,
+    MAX_INTENSITY_TIMES_DIAGONAL_SQUARED, MAX_LIGHTS, MAX_MEDIUM_GATHER_POINTS, MAX_SPP,
+    MAX_TOTAL_INTENSITY, exceeds_available_memory, format_bytes,
 };
+use crate::math::Aabb;
 use file::{LightSection, MaterialSection, given, spanned_error};
 
 /// The image to render.
@@ -62,6 +65,16 @@ pub struct View {
     pub fov_y_deg: f32,
     /// The thin lens (`Lens::PINHOLE` unless `[camera] aperture_radius` > 0).
     pub lens: Lens,
+    /// `[open, close]`, open <= close; `[0, 0]` unless `[camera] shutter` is given. Eye rays
+    /// get times stratified over it when close > open.
+    pub shutter: [f32; 2],
+}
+
+impl View {
+    /// Whether the shutter is open over an interval (motion blur).
+    pub fn shutter_open(&self) -> bool {
+        self.shutter[1] > self.shutter[0]
+    }
 }
 
 /// A loaded scene: everything a render needs but the lights converted from area lights and
@@ -97,6 +110,8 @@ pub struct Scene {
     pub sun: Option<DirectionalLight>,
     /// `[indirect]`.
     pub indirect: IndirectSettings,
+    /// `[medium]`, if it has a non-zero coefficient (a medium of zeros is no medium).
+    pub medium: Option<Medium>,
     /// What the scene asks for that will not show, each naming its file (and line): MTL keys
     /// lightcuts does not read, a scene without lights. For the user; nothing depends on them.
     pub warnings: Vec<String>,
@@ -164,6 +179,23 @@ impl Scene {
                     (Vec3::from(c.look_at.get_ref().0) - Vec3::from(c.position.get_ref().0))
                         .length()
                 }),
+            },
+            shutter: match &c.shutter {
+                None => [0.0, 0.0],
+                Some(sh) => match sh.get_ref().as_slice() {
+                    &[open, close] if open.is_finite() && close.is_finite() && open <= close => {
+                        [open, close]
+                    }
+                    _ => {
+                        return Err(at(
+                            sh.span(),
+                            format!(
+                                "[camera] shutter must be [open, close], two finite numbers with open <= close, found {:?}",
+                                sh.get_ref()
+                            ),
+                        ));
+                    }
+                },
             },
         };
         let finite = [&c.position, &c.look_at, &c.up]
@@ -273,6 +305,30 @@ impl Scene {
                 None => None,
             };
             let base = geometry.positions.len() as u32;
+            let first_triangle = geometry.triangles.len();
+            let displacement = match &section.translate_end {
+                None => Vec3::ZERO,
+                Some(t) => {
+                    let v = t.get_ref().0;
+                    if let Some(why) = beyond_coordinate_limit(&v).or_else(|| {
+                        (!v.iter().all(|x| x.is_finite())).then(|| "must be finite".to_string())
+                    }) {
+                        return Err(at(t.span(), format!("[[mesh]] translate_end: {why}")));
+                    }
+                    // A closed shutter sees the mesh at its OBJ position only.
+                    if view.shutter_open() {
+                        Vec3::from(v)
+                    } else {
+                        Vec3::ZERO
+                    }
+                }
+            };
+            if displacement != Vec3::ZERO || !geometry.motion.is_empty() {
+                geometry.motion.resize(geometry.positions.len(), Vec3::ZERO);
+                geometry
+                    .motion
+                    .extend(std::iter::repeat_n(displacement, obj.positions.len()));
+            }
             geometry.positions.extend(&obj.positions);
             geometry.uvs.extend(&obj.uvs);
             for (t, slot) in obj.triangles.iter().zip(&obj.triangle_materials) {
@@ -287,6 +343,21 @@ impl Scene {
                 };
                 geometry.triangles.push(t.map(|i| i + base));
                 geometry.triangle_materials.push(index as u32);
+            }
+            // Area lights are sampled once, at shutter open: an emitter that moves would
+            // leave its light behind.
+            if displacement != Vec3::ZERO
+                && geometry.triangle_materials[first_triangle..]
+                    .iter()
+                    .any(|&m| materials[m as usize].emission.max_element() > 0.0)
+            {
+                return Err(at(
+                    mesh.span(),
+                    format!(
+                        "[[mesh]] translate_end: '{}' has emissive faces, and moving emitters are not supported (their area lights would stay at the shutter-open position)",
+                        section.obj
+                    ),
+                ));
             }
         }
 
@@ -487,6 +558,19 @@ impl Scene {
             }
         };
 
+        if geometry.moves() && indirect.vpls > 0 {
+            let span = file.indirect.as_ref().map_or(0..0, |i| i.span());
+            return Err(at(
+                span,
+                "[indirect] with moving meshes is not supported: the virtual point lights are traced at one time and would stay there; set vpls = 0 or remove translate_end".into(),
+            ));
+        }
+
+        let medium = match &file.medium {
+            None => None,
+            Some(m) => medium_from_section(m, &geometry, &at)?,
+        };
+
         let area_samples = &file.area_lights.samples;
         if let Some(why) = too_many_lights("[area_lights] samples", *area_samples.get_ref() as u64)
         {
@@ -515,6 +599,7 @@ impl Scene {
             sky,
             sun,
             indirect,
+            medium,
             warnings,
             inputs,
         };
@@ -730,6 +815,33 @@ impl Scene {
         }
     }
 
+    /// Why `method` cannot render this scene, if it cannot: the region-based baselines
+    /// (`swz94`, `fernandez02`, `donikian06`) trace eye rays of their own, without shutter
+    /// times or a medium; `light-bvh`'s importance weighs clusters by the cosine at a surface,
+    /// which a scattering point in a medium does not have.
+    pub fn unsupported(&self, method: Method) -> Option<String> {
+        let own_rays = matches!(
+            method,
+            Method::Swz94 | Method::Fernandez02 | Method::Donikian06
+        );
+        let what = if own_rays && self.geometry.moves() {
+            "motion blur (moving meshes with an open shutter)"
+        } else if (own_rays || method == Method::LightBvh) && self.medium.is_some() {
+            "a participating medium"
+        } else {
+            return None;
+        };
+        Some(format!(
+            "--method {} does not support {what}; use brute, lightcuts, mdlc, power{} or ward91",
+            method.name(),
+            if self.medium.is_some() {
+                ""
+            } else {
+                ", light-bvh"
+            }
+        ))
+    }
+
     /// The camera for the current film size.
     pub fn camera(&self) -> Camera {
         let v = &self.view;
@@ -744,6 +856,91 @@ impl Scene {
         .and_then(|c| c.with_lens(v.lens))
         .expect("view and lens checked at load and film size at least 1")
     }
+}
+
+/// `[medium]` checked: `None` if both coefficients are zero (no medium at all).
+fn medium_from_section(
+    m: &toml::Spanned<file::MediumSection>,
+    geometry: &Geometry,
+    at: &dyn Fn(std::ops::Range<usize>, String) -> Error,
+) -> Result<Option<Medium>> {
+    let section = m.get_ref();
+    let coefficient = |value: &toml::Spanned<file::Triple>, key: &str| {
+        let v = value.get_ref().0;
+        if v.iter().all(|x| x.is_finite() && *x >= 0.0) && v.iter().all(|x| *x <= MAX_COORDINATE) {
+            Ok(Vec3::from(v))
+        } else {
+            Err(at(
+                value.span(),
+                format!(
+                    "[medium] {key} must be three finite numbers >= 0 (per scene unit) and at most {MAX_COORDINATE:e}, found {v:?}"
+                ),
+            ))
+        }
+    };
+    let sigma_a = coefficient(&section.sigma_a, "sigma_a")?;
+    let sigma_s = coefficient(&section.sigma_s, "sigma_s")?;
+    let count = *section.gather_points.get_ref();
+    if !(1..=MAX_MEDIUM_GATHER_POINTS as i64).contains(&count) {
+        return Err(at(
+            section.gather_points.span(),
+            format!(
+                "[medium] gather_points must be a whole number from 1 to {MAX_MEDIUM_GATHER_POINTS}, found {count}"
+            ),
+        ));
+    }
+    let bounds = match &section.bounds {
+        None => geometry.bounds(),
+        Some(b) => match b.get_ref().as_slice() {
+            [lo, hi] => {
+                if let Some(why) =
+                    beyond_coordinate_limit(&lo.0).or_else(|| beyond_coordinate_limit(&hi.0))
+                {
+                    return Err(at(b.span(), format!("[medium] bounds: {why}")));
+                }
+                Aabb {
+                    min: Vec3::from(lo.0),
+                    max: Vec3::from(hi.0),
+                }
+            }
+            other => {
+                return Err(at(
+                    b.span(),
+                    format!(
+                        "[medium] bounds must be two corners [[x0, y0, z0], [x1, y1, z1]], found {} points",
+                        other.len()
+                    ),
+                ));
+            }
+        },
+    };
+    let finite = bounds.min.is_finite() && bounds.max.is_finite();
+    if !finite || !bounds.min.cmplt(bounds.max).all() {
+        let span = section.bounds.as_ref().map_or(m.span(), |b| b.span());
+        return Err(at(
+            span,
+            format!(
+                "[medium] bounds must be a box of non-zero size on every axis, min < max, found {:?} to {:?}{}",
+                bounds.min.to_array(),
+                bounds.max.to_array(),
+                if section.bounds.is_none() {
+                    " (the scene's bounds: give bounds explicitly)"
+                } else {
+                    ""
+                }
+            ),
+        ));
+    }
+    if sigma_a == Vec3::ZERO && sigma_s == Vec3::ZERO {
+        return Ok(None);
+    }
+    Ok(Some(Medium {
+        sigma_a,
+        sigma_s,
+        bounds,
+        gather_points: count as u32,
+        placement: section.placement,
+    }))
 }
 
 /// Where a material was defined: a `[[material]]` of the scene file, the `Ke` line of an MTL
