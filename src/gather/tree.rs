@@ -223,6 +223,7 @@ mod tests {
             },
             strength: 0.1 + f(),
             sample,
+            set: 0,
         }
     }
 

@@ -57,6 +57,11 @@ pub struct GatherPoint<'a> {
     pub strength: f32,
     /// Index of its eye ray within the pixel.
     pub sample: u32,
+    /// The light trees' representative set its pairs draw light representatives from in
+    /// multidimensional lightcuts (taken modulo the number of sets): its eye ray's index
+    /// for a surface point (the set lightcuts uses for that eye ray), spread by a hash for
+    /// the scattering points of a medium.
+    pub set: u32,
 }
 
 /// Computes the light reflected toward the viewer at a shading point.

@@ -44,8 +44,8 @@ impl PixelIntegrator for Mdlc<'_> {
             // counts, so that a lit emitter is not refined to its last light for the few
             // lights it reflects.
             luminance(pixel.direct),
-            // A gather point draws the light representatives its eye ray would in lightcuts.
-            |point| points[point as usize].sample as usize,
+            // A surface point draws the light representatives its eye ray would in lightcuts.
+            |point| points[point as usize].set as usize,
             |point, kind, light| points[point as usize].sp.cut_term(self.lights, kind, light),
             |rays, blocked| {
                 counters.shadow_rays += rays.len() as u64;

@@ -415,6 +415,15 @@ fn scattering_points<'a>(
             sp: ShadingPoint::in_medium(p, eye.ray.dir, eye.ray.time, tint, medium),
             strength: eye.weight * weight / n as f32,
             sample: eye.sample,
+            // Spread over the light trees' representative sets, by pixel, eye ray and point:
+            // the points of one eye ray scatter alike (no normal, one phase function), so
+            // were they to share their eye ray's set, their pairs with a light cluster would
+            // all err the same way, and so would every pixel's (measured on the fog scene
+            // without the temple, mdlc at 0.02: every pixel 4.7% too bright with the eye
+            // ray's set; with spread sets and 64 of them, -0.04% on average, half the pixels
+            // either way).
+            set: (Rng::new(seed, Stream::Medium, &[pixel, eye.sample as u64, k as u64]).next_u64()
+                >> 40) as u32,
         });
     }
 }
@@ -457,6 +466,7 @@ fn pixel<'a>(
                     sp,
                     strength: eye.weight,
                     sample: eye.sample,
+                    set: eye.sample,
                 });
             }
             None => {

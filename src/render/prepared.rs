@@ -134,14 +134,14 @@ impl Prepared {
     }
 
     /// The light trees, built on first use (one per light type present), with a
-    /// representative set for each eye ray of a pixel (at most
+    /// representative set for each gather point of a pixel ([`super::representative_sets`], at most
     /// [`MAX_REPRESENTATIVE_SETS`](crate::lighttree::MAX_REPRESENTATIVE_SETS)).
     pub fn trees(&self) -> &LightTrees {
         &self
             .trees
             .get_or_init(|| {
                 let start = Instant::now();
-                let sets = self.scene.film.spp as usize;
+                let sets = super::representative_sets(&self.scene) as usize;
                 let trees = LightTrees::build(&self.lights, self.scene.seed, sets);
                 (trees, start.elapsed().as_secs_f64())
             })

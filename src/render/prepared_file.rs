@@ -86,10 +86,16 @@ struct Payload {
     trees: LightTrees,
 }
 
-/// The representative sets a scene's trees get: one per eye ray of a pixel, at most
-/// [`MAX_REPRESENTATIVE_SETS`] (as [`Prepared::trees`] builds them).
+/// The representative sets a scene's trees get: one per gather point of a pixel (its eye
+/// rays, and with a medium their scattering points), at most [`MAX_REPRESENTATIVE_SETS`]
+/// (as [`Prepared::trees`] builds them).
 pub fn representative_sets(scene: &Scene) -> u32 {
-    scene.film.spp.clamp(1, MAX_REPRESENTATIVE_SETS as u32)
+    let per_eye_ray = 1 + scene.medium.map_or(0, |m| m.gather_points);
+    scene
+        .film
+        .spp
+        .saturating_mul(per_eye_ray)
+        .clamp(1, MAX_REPRESENTATIVE_SETS as u32)
 }
 
 /// Writes `prepared` (its trees are built first if they were not) to `path`, with the
