@@ -10,9 +10,8 @@ mod common;
 use common::{Dir, cornell, cornell_box, lightcuts, room, stderr};
 use glam::Vec2;
 use lightcuts::image::{PixelSamples, compare};
-use lightcuts::render::{
-    LightBvh, Prepared, RenderOptions, RenderOutput, Selection, ShadingPoint, locate, render,
-};
+use lightcuts::lighttree::BvhLightSampler;
+use lightcuts::render::{Prepared, RenderOptions, RenderOutput, Selection, ShadingPoint, render};
 use lightcuts::scene::{Method, Settings};
 
 /// Renders every pixel of `prepared` by `method` with `settings`' values on two threads.
@@ -169,13 +168,7 @@ fn ward91_with_fraction_zero_is_brute_force_and_with_a_tenth_close_to_it() {
 #[test]
 fn light_bvh_reaches_every_contributing_light_with_probabilities_summing_to_one() {
     for prepared in [cornell(24, 18), room(32, 24, 3000)] {
-        let bvh = LightBvh {
-            lights: &prepared.lights,
-            trees: prepared.trees(),
-            rays: &prepared.rays,
-            samples: 1,
-            seed: 1,
-        };
+        let bvh = BvhLightSampler::new(prepared.trees());
         let camera = prepared.scene.camera();
         let mut points = 0;
         for (x, y) in [
@@ -191,8 +184,8 @@ fn light_bvh_reaches_every_contributing_light_with_probabilities_summing_to_one(
             };
             points += 1;
             let sp = ShadingPoint::new(&prepared.scene, &ray, &hit);
-            let (reached, dead) = bvh.light_probabilities(&sp);
-            let total: f64 = reached.iter().map(|l| l.2).sum::<f64>() + dead;
+            let (reached, dead) = bvh.at(sp.p, sp.n).light_probabilities();
+            let total: f64 = reached.iter().map(|l| l.p).sum::<f64>() + dead;
             assert!((total - 1.0).abs() < 1e-9, "probabilities sum to {total}");
             let mut p = vec![0.0f64; prepared.lights.len()];
             let offset = |kind| match kind {
@@ -202,12 +195,12 @@ fn light_bvh_reaches_every_contributing_light_with_probabilities_summing_to_one(
                     prepared.lights.omni.len() + prepared.lights.oriented.len()
                 }
             };
-            for &(kind, index, q) in &reached {
-                p[offset(kind) + index as usize] += q;
+            for l in &reached {
+                p[offset(l.kind) + l.index as usize] += l.p;
             }
             let mut contributing = 0;
             for (flat, &q) in p.iter().enumerate() {
-                let (kind, index) = locate(&prepared.lights, flat as u32);
+                let (kind, index) = prepared.lights.locate(flat as u32);
                 if sp.term(&prepared.lights, kind, index).is_some() {
                     contributing += 1;
                     assert!(q > 0.0, "light {flat} can contribute but is never drawn");

@@ -18,6 +18,7 @@ use glam::{Vec2, Vec3};
 use serde::Serialize;
 
 use super::point::{LightCounts, LightKind, LightSet, OrientedLight};
+use super::sampler::{LightSampler, PowerDistribution};
 use crate::color::luminance;
 use crate::embree::{self, Ray, offset_scale};
 use crate::sampling::{
@@ -192,13 +193,10 @@ pub fn instant_radiosity(
     stats.clamp_distance = settings.clamp * 2.0 * radius;
     let clamp_distance_squared = stats.clamp_distance * stats.clamp_distance;
 
-    let emitters = emitters(lights, origins, radius);
-    let mut cdf = Vec::with_capacity(emitters.len());
-    let mut total = 0.0f64;
-    for e in &emitters {
-        total += luminance(e.flux) as f64;
-        cdf.push(total);
-    }
+    // The emitter from the lights' power distribution, pbrt-v4's choice of light for light
+    // paths (the same distribution the `power` baseline draws from).
+    let power = PowerDistribution::new(lights, radius);
+    let total = power.total();
     if total <= 0.0 {
         return (Vec::new(), stats);
     }
@@ -211,11 +209,14 @@ pub fn instant_radiosity(
         let mut rng = Rng::new(seed, Stream::Indirect, &[paths]);
         // The emitter from a randomly shifted van der Corput sequence: any prefix of the
         // paths is stratified over the lights' flux.
-        let u = (radical_inverse_base2(paths as u32) as f64 + shift).fract() * total;
-        let e = &emitters[cdf.partition_point(|&c| c <= u).min(emitters.len() - 1)];
+        let u = (radical_inverse_base2(paths as u32) as f64 + shift).fract();
+        let chosen = power.sample(u).expect("the lights have power");
+        let e = emitter(lights, origins, chosen.kind, chosen.index, radius);
+        // Flux / p, p the light's share of the total power, from the light's own power
+        // rather than the CDF's difference (`chosen.p`), whose rounding differs.
         let mut flux = e.flux * (total as f32 / luminance(e.flux));
         paths += 1;
-        let mut ray = emit(e, &mut rng, centre, radius);
+        let mut ray = emit(&e, &mut rng, centre, radius);
         for bounce in 1..=settings.max_bounces {
             let Some(hit) = rays.intersect(&ray) else {
                 break;
@@ -271,33 +272,40 @@ fn next2(rng: &mut Rng) -> Vec2 {
     Vec2::new(rng.next_f32(), rng.next_f32())
 }
 
-/// Every light with its emitted flux: 4 pi I (omni), pi I (oriented: a cosine emitter), E pi R^2
-/// (directional: what crosses the scene's bounding sphere of radius `radius`).
-fn emitters(lights: &LightSet, origins: &Origins, radius: f32) -> Vec<Emitter> {
-    let mut out = Vec::with_capacity(lights.len());
-    for (i, l) in lights.omni.iter().enumerate() {
-        out.push(Emitter {
+/// Light `index` of type `kind` as an emitter, with its emitted flux: 4 pi I (omni), pi I
+/// (oriented: a cosine emitter), E pi R^2 (directional: what crosses the scene's bounding
+/// sphere of radius `radius`).
+fn emitter(
+    lights: &LightSet,
+    origins: &Origins,
+    kind: LightKind,
+    index: u32,
+    radius: f32,
+) -> Emitter {
+    let i = index as usize;
+    match kind {
+        LightKind::Omni => Emitter {
             source: Origins::of(&origins.omni, i),
-            kind: Kind::Omni(l.position),
-            flux: l.flux(),
-        });
+            kind: Kind::Omni(lights.omni[i].position),
+            flux: lights.omni[i].flux(),
+        },
+        LightKind::Oriented => {
+            let l = &lights.oriented[i];
+            Emitter {
+                source: Origins::of(&origins.oriented, i),
+                kind: Kind::Oriented(l.position, l.normal),
+                flux: l.flux(),
+            }
+        }
+        LightKind::Directional => {
+            let l = &lights.directional[i];
+            Emitter {
+                source: Origins::of(&origins.directional, i),
+                kind: Kind::Directional(l.direction),
+                flux: l.flux(radius),
+            }
+        }
     }
-    for (i, l) in lights.oriented.iter().enumerate() {
-        out.push(Emitter {
-            source: Origins::of(&origins.oriented, i),
-            kind: Kind::Oriented(l.position, l.normal),
-            flux: l.flux(),
-        });
-    }
-    for (i, l) in lights.directional.iter().enumerate() {
-        out.push(Emitter {
-            source: Origins::of(&origins.directional, i),
-            kind: Kind::Directional(l.direction),
-            flux: l.flux(radius),
-        });
-    }
-    out.retain(|e| luminance(e.flux) > 0.0);
-    out
 }
 
 /// The first ray of a path from `e`, its direction distributed as the light emits.

@@ -5,6 +5,7 @@ mod area;
 mod environment;
 mod indirect;
 mod point;
+mod sampler;
 mod sky;
 
 pub use area::area_lights;
@@ -13,4 +14,5 @@ pub use indirect::{
     IndirectSettings, IndirectStats, Origins, Source, SourceCounts, instant_radiosity,
 };
 pub use point::{DirectionalLight, LightCounts, LightKind, LightSet, OmniLight, OrientedLight};
+pub use sampler::{LightSampler, PowerDistribution, SampledLight};
 pub use sky::{Sky, TURBIDITY_RANGE};

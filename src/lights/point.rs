@@ -84,7 +84,27 @@ pub struct LightCounts {
     pub directional: usize,
 }
 
+impl LightCounts {
+    /// The type and the index within its type of light `flat`, numbering every light of the
+    /// set: the omni lights first, then the oriented ones, then the directional ones.
+    pub fn locate(&self, flat: u32) -> (LightKind, u32) {
+        let (omni, oriented) = (self.omni as u32, self.oriented as u32);
+        if flat < omni {
+            (LightKind::Omni, flat)
+        } else if flat < omni + oriented {
+            (LightKind::Oriented, flat - omni)
+        } else {
+            (LightKind::Directional, flat - omni - oriented)
+        }
+    }
+}
+
 impl LightSet {
+    /// The type and the index within its type of light `flat` ([`LightCounts::locate`]).
+    pub fn locate(&self, flat: u32) -> (LightKind, u32) {
+        self.counts().locate(flat)
+    }
+
     /// The counts by type.
     pub fn counts(&self) -> LightCounts {
         LightCounts {

@@ -8,6 +8,7 @@ mod cluster;
 mod hierarchy;
 mod locally_ordered;
 mod representatives;
+mod sampler;
 mod tree;
 
 pub use crate::lights::LightKind;
@@ -16,6 +17,7 @@ pub use cluster::{ClusterBounds, Clustering};
 pub use hierarchy::{Clustered, Hierarchy};
 pub use locally_ordered::{RADIUS, locally_ordered};
 pub use representatives::Representatives;
+pub use sampler::{BvhAt, BvhLightSampler};
 pub use tree::{
     ANGULAR_WEIGHT, Builder, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TreeSizes,
 };

@@ -40,12 +40,12 @@ use glam::Vec3;
 
 use super::Counters;
 use super::integrator::{Pixel, PixelIntegrator};
-use super::power::{PowerDistribution, weigh};
+use super::light_sampling::weigh;
 use super::sensor::eye_rays;
-use super::shading::{ShadingPoint, intensity, locate};
+use super::shading::{ShadingPoint, intensity};
 use crate::color::luminance;
 use crate::embree;
-use crate::lights::LightSet;
+use crate::lights::{LightSet, PowerDistribution};
 use crate::sampling::{Rng, Stream};
 use crate::scene::{Camera, Scene};
 
@@ -139,7 +139,7 @@ impl Mixture<'_> {
             if share > 0.0 && u < start + share {
                 let v = ((u - start) / share).clamp(0.0, 1.0 - f64::EPSILON);
                 flat = Some(match h {
-                    None => self.power.sample(v)?.0,
+                    None => self.power.sample_flat(v)?.0,
                     Some(h) => h.sample(v),
                 });
                 break;
@@ -149,7 +149,7 @@ impl Mixture<'_> {
         let flat = match flat {
             Some(f) => f,
             // Rounding put u past the last part.
-            None => self.power.sample(u.min(1.0 - f64::EPSILON))?.0,
+            None => self.power.sample_flat(u.min(1.0 - f64::EPSILON))?.0,
         };
         let p = self
             .parts
@@ -316,7 +316,7 @@ impl<'a> Donikian06<'a> {
                         let Some((flat, p)) = mixture.sample(u) else {
                             break;
                         };
-                        let (kind, index) = locate(self.lights, flat);
+                        let (kind, index) = self.lights.locate(flat);
                         let i = intensity(self.lights, kind, index);
                         match sp.term(self.lights, kind, index) {
                             Some(t) => {

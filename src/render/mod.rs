@@ -10,6 +10,7 @@ mod donikian06;
 mod fernandez02;
 mod integrator;
 mod light_bvh;
+mod light_sampling;
 mod lightcuts;
 mod mdlc;
 mod power;
@@ -32,17 +33,17 @@ pub use fernandez02::Fernandez02;
 pub use integrator::{
     GatherPoint, Integrator, PerPoint, Pixel, PixelIntegrator, PixelKey, SampleKey,
 };
-pub use light_bvh::{LightBvh, importance};
+pub use light_bvh::LightBvh;
 pub use lightcuts::Lightcuts;
 pub use mdlc::Mdlc;
-pub use power::{Power, PowerDistribution};
+pub use power::Power;
 pub use prepared::Prepared;
 pub use prepared_file::{
     FORMAT_VERSION, MAGIC, PreparedHeader, layout_probe, read_prepared, representative_sets,
     write_prepared,
 };
 pub use sensor::{SensorSample, eye_rays};
-pub use shading::{LightTerm, ShadingPoint, intensity, locate};
+pub use shading::{LightTerm, ShadingPoint, intensity};
 pub use stats::{Counters, IndirectReport, RenderStats, Seconds};
 pub use swz94::Swz94;
 pub use ward91::Ward91;
@@ -331,13 +332,13 @@ fn integrator<'a>(
             samples,
             seed,
         })),
-        MethodSettings::LightBvh { samples } => Box::new(PerPoint(LightBvh {
-            lights: &prepared.lights,
-            trees: prepared.trees(),
-            rays: &prepared.rays,
+        MethodSettings::LightBvh { samples } => Box::new(PerPoint(LightBvh::new(
+            &prepared.lights,
+            prepared.trees(),
+            &prepared.rays,
             samples,
             seed,
-        })),
+        ))),
         MethodSettings::Ward91 { fraction } => Box::new(PerPoint(Ward91 {
             lights: &prepared.lights,
             rays: &prepared.rays,

@@ -5,11 +5,11 @@
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
-use super::power::PowerDistribution;
 use crate::embree;
 use crate::error::Result;
 use crate::lights::{
-    IndirectStats, LightSet, Origins, Partition, Source, area_lights, instant_radiosity,
+    IndirectStats, LightSet, Origins, Partition, PowerDistribution, Source, area_lights,
+    instant_radiosity,
 };
 use crate::lighttree::LightTrees;
 use crate::scene::Scene;

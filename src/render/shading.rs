@@ -100,7 +100,7 @@ impl<'a> ShadingPoint<'a> {
     }
 
     /// Calls `f(flat, term, intensity)` for every light of `lights` whose M * G is not exactly
-    /// zero here, in flat order (see [`locate`]).
+    /// zero here, in flat order (see [`LightSet::locate`]).
     pub fn for_each_term(&self, lights: &LightSet, mut f: impl FnMut(u32, LightTerm, Vec3)) {
         let mut flat = 0u32;
         let mut visit = |term: Option<LightTerm>, intensity: Vec3| {
@@ -183,19 +183,6 @@ impl<'a> ShadingPoint<'a> {
             clamped: Vec3::ZERO,
             ray: ShadowRay::to_direction(self.p, self.n, wi),
         })
-    }
-}
-
-/// The type and the index within its type of light `flat` of `lights`, numbering every light
-/// of the set: the omni lights first, then the oriented ones, then the directional ones.
-pub fn locate(lights: &LightSet, flat: u32) -> (LightKind, u32) {
-    let (omni, oriented) = (lights.omni.len() as u32, lights.oriented.len() as u32);
-    if flat < omni {
-        (LightKind::Omni, flat)
-    } else if flat < omni + oriented {
-        (LightKind::Oriented, flat - omni)
-    } else {
-        (LightKind::Directional, flat - omni - oriented)
     }
 }
 

@@ -31,13 +31,12 @@ use std::sync::OnceLock;
 use glam::{Vec2, Vec3};
 
 use super::Counters;
-use super::batch::ShadowBatch;
 use super::integrator::{Integrator, SampleKey};
-use super::power::{PowerDistribution, weigh};
-use super::shading::{ShadingPoint, intensity, locate};
+use super::light_sampling::Gather;
+use super::shading::ShadingPoint;
 use crate::color::luminance;
 use crate::embree;
-use crate::lights::LightSet;
+use crate::lights::{LightSampler, LightSet, PowerDistribution, SampledLight};
 use crate::sampling::{Rng, Stream};
 use crate::scene::{Camera, Scene};
 
@@ -89,20 +88,34 @@ impl Region {
             power: total,
         }
     }
+}
 
+/// Draws among a region's unimportant lights in proportion to their power.
+struct Unimportant<'r> {
+    region: &'r Region,
+    power: &'r PowerDistribution,
+}
+
+impl LightSampler for Unimportant<'_> {
     /// The unimportant light at `u` in [0, 1) of their power and its probability; `None`
     /// when they have no power.
-    fn sample(&self, power: &PowerDistribution, u: f64) -> Option<(u32, f64)> {
-        if self.power <= 0.0 {
+    fn sample(&self, u: f64) -> Option<SampledLight> {
+        let (region, power) = (self.region, self.power);
+        if region.power <= 0.0 {
             return None;
         }
-        let target = u * self.power;
-        let run = self.runs[self.runs.partition_point(|r| r.offset <= target).max(1) - 1];
+        let target = u * region.power;
+        let run = region.runs[region.runs.partition_point(|r| r.offset <= target).max(1) - 1];
         let k = power.find(
             power.before(run.start) + (target - run.offset),
             run.start..run.end,
         );
-        Some((k, power.weight(k) / self.power))
+        let (kind, index) = power.locate(k);
+        Some(SampledLight {
+            kind,
+            index,
+            p: power.weight(k) / region.power,
+        })
     }
 }
 
@@ -224,31 +237,16 @@ impl Integrator for Swz94<'_> {
             Stream::Unimportant,
             &[key.pixel, key.sample as u64],
         );
-        ShadowBatch::with(|batch| {
+        Gather::run(sp, self.lights, self.rays, counters, |g| {
             for &flat in &region.important {
-                let (kind, index) = locate(self.lights, flat);
-                if let Some(t) = sp.term(self.lights, kind, index) {
-                    counters.shadow_rays += 1;
-                    let i = intensity(self.lights, kind, index);
-                    batch.push(self.rays, t.mg * i, luminance(t.clamped * i), t.ray);
-                }
+                let (kind, index) = self.lights.locate(flat);
+                g.add(kind, index, 1.0);
             }
-            for j in 0..n {
-                let u = (j as f64 + rng.next_f64()) / n as f64;
-                let Some((flat, p)) = region.sample(self.power, u) else {
-                    break;
-                };
-                let (kind, index) = locate(self.lights, flat);
-                if let Some(t) = sp.term(self.lights, kind, index) {
-                    counters.shadow_rays += 1;
-                    let i = intensity(self.lights, kind, index);
-                    let (value, lost) = weigh(t.mg, t.clamped, i, n as f64 * p);
-                    batch.push(self.rays, value, lost, t.ray);
-                }
-            }
-            let (sum, clamped) = batch.finish(self.rays);
-            counters.clamped_luminance += clamped;
-            sum
+            let unimportant = Unimportant {
+                region,
+                power: self.power,
+            };
+            g.sample(&unimportant, n, &mut rng);
         })
     }
 }
