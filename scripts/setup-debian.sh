@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # Installs the system packages lightcuts needs on Debian 12 / 13 or Ubuntu: Intel Embree (the
-# ray tracer), libclang (bindgen reads Embree's header with it) and the DejaVu font (the
-# plots of `lightcuts bench` draw their labels in it). Does nothing when they are
-# already there; uses sudo only when not root.
+# ray tracer) and libclang (bindgen reads Embree's header with it). Does nothing when they
+# are already there; uses sudo only when not root.
 set -euo pipefail
 
-packages=(libembree-dev libclang-dev fonts-dejavu-core)
+packages=(libembree-dev libclang-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

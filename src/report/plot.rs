@@ -12,23 +12,20 @@ use crate::error::{Error, Result};
 use crate::image::write_rgb8;
 use crate::scene::Method;
 
-/// The font the labels are drawn in: DejaVu Sans from Debian's `fonts-dejavu-core`, which
-/// `scripts/setup-debian.sh` installs (plotters draws text only with a font it is given).
-const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+/// The font the labels are drawn in, carried in the binary (plotters draws text only with a
+/// font it is given): DejaVu Sans 2.37, `assets/fonts/DejaVuSans.ttf`, under the Bitstream
+/// Vera licence in `assets/fonts/DejaVuSans-LICENSE.txt`.
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 const SIZE: (u32, u32) = (900, 640);
 
-/// Registers [`FONT`] with plotters once per process. plotters keeps fonts for the life of the
-/// program, so the bytes are leaked on purpose, once.
+/// Registers [`FONT`] with plotters once per process.
 fn font() -> Result<()> {
     static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
-            let bytes = std::fs::read(FONT).map_err(|e| {
-                format!("cannot read the plot font {FONT} ({e}): install fonts-dejavu-core")
-            })?;
-            plotters::style::register_font("sans-serif", FontStyle::Normal, bytes.leak())
-                .map_err(|_| format!("{FONT} is not a font plotters can read"))
+            plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+                .map_err(|_| "the embedded plot font is not one plotters can read".to_string())
         })
         .clone()
         .map_err(Error::Internal)
