@@ -11,25 +11,7 @@ use super::point::PointReceiver;
 use crate::color::luminance;
 use crate::embree::ShadowRay;
 use crate::lighttree::LightKind;
-
-/// The two knobs of cut selection.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CutSettings {
-    /// Refine while the largest cluster bound exceeds this fraction of the estimate (0.02:
-    /// Weber's law).
-    pub threshold: f32,
-    /// Stop refining at this many clusters in the cut.
-    pub max_cut: u32,
-}
-
-impl Default for CutSettings {
-    fn default() -> Self {
-        CutSettings {
-            threshold: 0.02,
-            max_cut: 1000,
-        }
-    }
-}
+use crate::scene::CutSettings;
 
 /// What one cut cost, and what VPL clamping took from its estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -10,10 +10,12 @@ mod pending;
 mod point;
 mod product;
 
+/// The cut's settings live with the other settings of a render, which the scene file holds.
+pub use crate::scene::CutSettings;
 pub use bounds::{
     ConeFrame, Receiver, cluster_bound, cos_bound, geometric_bound, material_bound, unit_box,
 };
-pub use cut::{CutSettings, CutStats, Term, select_cut};
+pub use cut::{CutStats, Term, select_cut};
 pub use packed::{LEAF, PackedNode, PackedTree, PackedTrees};
 pub use point::PointReceiver;
 pub use product::select_product_cut;

@@ -12,13 +12,14 @@ use std::collections::BinaryHeap;
 
 use glam::Vec3;
 
-use super::bounds::cluster_bound;
-use super::cut::{CutSettings, CutStats, Term};
+use super::bounds::{Receiver, cluster_bound};
+use super::cut::{CutStats, Term};
 use super::pending::{NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
 use crate::color::luminance;
 use crate::embree::ShadowRay;
 use crate::gather::{GATHER_SETS, GatherForest, GatherNode, GatherTree};
 use crate::lighttree::{LightKind, LightTree, LightTrees, Node};
+use crate::scene::CutSettings;
 
 /// A pair of the cut.
 #[derive(Clone, Copy, Debug)]
@@ -137,6 +138,19 @@ fn split_light(kind: LightKind, g: &GatherNode, l: &Node) -> bool {
 /// trees `lights` and returns its estimate of the pixel's reflected radiance (strengths
 /// included). Refinement stops when every pair's bound is at most `settings.threshold` times
 /// the estimate plus `direct` (the luminance the pixel has besides reflected light).
+/// What the bounds see of node `node` of `tree`: a box of points with cones of normals and
+/// views, the tree's material and the largest reflectance.
+fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
+    let n = &tree.nodes[node as usize];
+    Receiver {
+        bbox: n.bbox,
+        normal: n.normal,
+        view: n.view,
+        material: tree.material,
+        kd: n.kd,
+    }
+}
+
 /// `set_of(point)` is the light trees' representative set a gather point uses;
 /// `term(point, kind, light)` gives M * G between gather point `point` and one light, the
 /// luminance of the M * G that VPL clamping took and the shadow ray (`None` where M * G is
@@ -184,7 +198,7 @@ pub fn select_product_cut(
             let bound = if exact {
                 0.0
             } else {
-                gn.strength * cluster_bound(ltree.kind, &gtree.receiver(g), ln)
+                gn.strength * cluster_bound(ltree.kind, &receiver(gtree, g), ln)
             };
             if !exact && bound == 0.0 {
                 return;

@@ -6,10 +6,8 @@
 
 use glam::Vec3;
 
-use crate::cuts::Receiver;
 use crate::lighttree::{Builder, ClusterBounds, Clustered, Hierarchy, Representatives};
 use crate::math::{Aabb, Cone};
-use crate::render::GatherPoint;
 use crate::sampling::{Rng, Stream};
 use crate::scene::Material;
 
@@ -42,6 +40,30 @@ pub struct GatherNode {
     pub kd: Vec3,
     /// Children, or `None` for a leaf.
     pub children: Option<[u32; 2]>,
+}
+
+impl GatherNode {
+    /// The leaf of one gather point: at `p` with unit normal `n` (turned to the viewer) and
+    /// unit direction `wo` toward the viewer, diffuse reflectance `kd` and strength
+    /// `strength`; a point in a medium (`volume`) scatters toward every direction, so its cone
+    /// of "normals" is the whole sphere and its cosine is bounded by 1.
+    pub fn leaf(strength: f32, p: Vec3, n: Vec3, wo: Vec3, kd: Vec3, volume: bool) -> GatherNode {
+        GatherNode {
+            strength,
+            bbox: Aabb::point(p),
+            normal: if volume {
+                Cone {
+                    axis: Vec3::Z,
+                    half_angle: std::f32::consts::PI,
+                }
+            } else {
+                Cone::of(n)
+            },
+            view: Cone::of(wo),
+            kd,
+            children: None,
+        }
+    }
 }
 
 impl Clustered for GatherNode {
@@ -89,18 +111,6 @@ impl<'a> GatherTree<'a> {
     pub fn representative(&self, node: u32, set: usize) -> u32 {
         self.points[self.representatives.get(node, set) as usize]
     }
-
-    /// What the bounds see of `node`: a box of points with cones of normals and views.
-    pub fn receiver(&self, node: u32) -> Receiver<'a> {
-        let n = &self.nodes[node as usize];
-        Receiver {
-            bbox: n.bbox,
-            normal: n.normal,
-            view: n.view,
-            material: self.material,
-            kd: n.kd,
-        }
-    }
 }
 
 /// One gather tree per material seen in a pixel, in the order the materials first appear
@@ -112,18 +122,16 @@ pub struct GatherForest<'a> {
 }
 
 impl<'a> GatherForest<'a> {
-    /// The gather trees of pixel `pixel`'s gather points; representatives drawn from `seed`
+    /// The gather trees of pixel `pixel`'s gather points, given as each point's material and
+    /// leaf ([`GatherNode::leaf`]) in the pixel's order; representatives drawn from `seed`
     /// and the pixel.
-    pub fn build(points: &[GatherPoint<'a>], seed: u64, pixel: u64) -> GatherForest<'a> {
+    pub fn build(points: &[(&'a Material, GatherNode)], seed: u64, pixel: u64) -> GatherForest<'a> {
         let mut trees: Vec<GatherTree<'a>> = Vec::new();
         let mut groups: Vec<(&'a Material, Vec<u32>)> = Vec::new();
-        for (i, p) in points.iter().enumerate() {
-            match groups
-                .iter_mut()
-                .find(|(m, _)| std::ptr::eq(*m, p.sp.material))
-            {
+        for (i, (material, _)) in points.iter().enumerate() {
+            match groups.iter_mut().find(|(m, _)| std::ptr::eq(*m, *material)) {
                 Some((_, members)) => members.push(i as u32),
-                None => groups.push((p.sp.material, vec![i as u32])),
+                None => groups.push((material, vec![i as u32])),
             }
         }
         for (g, (material, members)) in groups.into_iter().enumerate() {
@@ -139,34 +147,12 @@ impl<'a> GatherTree<'a> {
     fn build(
         material: &'a Material,
         members: Vec<u32>,
-        points: &[GatherPoint<'a>],
+        points: &[(&'a Material, GatherNode)],
         seed: u64,
         pixel: u64,
         group: usize,
     ) -> GatherTree<'a> {
-        let nodes: Vec<GatherNode> = members
-            .iter()
-            .map(|&i| {
-                let p = &points[i as usize];
-                GatherNode {
-                    strength: p.strength,
-                    bbox: Aabb::point(p.sp.p),
-                    // A point in a medium scatters toward every direction: its cone of
-                    // "normals" is the whole sphere, so its cosine is bounded by 1.
-                    normal: if p.sp.volume {
-                        Cone {
-                            axis: Vec3::Z,
-                            half_angle: std::f32::consts::PI,
-                        }
-                    } else {
-                        Cone::of(p.sp.n)
-                    },
-                    view: Cone::of(p.sp.wo),
-                    kd: p.sp.kd,
-                    children: None,
-                }
-            })
-            .collect();
+        let nodes: Vec<GatherNode> = members.iter().map(|&i| points[i as usize].1).collect();
         // c as in the light trees' metric (Walter et al. 2005, section 4.1): the diagonal of
         // the points' box, so that normals weigh as much as positions at any scale.
         let c2 = nodes
@@ -201,29 +187,28 @@ impl<'a> GatherTree<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::ShadingPoint;
     use crate::sampling::{Rng, Stream};
 
-    fn point<'a>(rng: &mut Rng, material: &'a Material, sample: u32) -> GatherPoint<'a> {
+    /// A gather point of `material` at random: its position, normal, view and reflectance, and
+    /// its leaf.
+    struct Point<'a> {
+        material: &'a Material,
+        p: Vec3,
+        n: Vec3,
+        wo: Vec3,
+        kd: Vec3,
+        strength: f32,
+    }
+
+    fn point<'a>(rng: &mut Rng, material: &'a Material) -> Point<'a> {
         let mut f = || rng.next_f32();
-        let n = Vec3::new(f() - 0.5, f() - 0.5, 1.0).normalize();
-        GatherPoint {
-            sp: ShadingPoint {
-                p: Vec3::new(f(), f(), f()) * 10.0,
-                n,
-                wo: Vec3::new(f() - 0.5, f() - 0.5, 1.0).normalize(),
-                kd: Vec3::new(f(), f(), f()),
-                emission: Vec3::ZERO,
-                material,
-                front: true,
-                time: 0.0,
-                tint: Vec3::ONE,
-                medium: None,
-                volume: false,
-            },
+        Point {
+            material,
+            p: Vec3::new(f(), f(), f()) * 10.0,
+            n: Vec3::new(f() - 0.5, f() - 0.5, 1.0).normalize(),
+            wo: Vec3::new(f() - 0.5, f() - 0.5, 1.0).normalize(),
+            kd: Vec3::new(f(), f(), f()),
             strength: 0.1 + f(),
-            sample,
-            set: 0,
         }
     }
 
@@ -234,10 +219,19 @@ mod tests {
             Material::diffuse("b", Vec3::splat(0.3)),
         );
         let mut rng = Rng::new(5, Stream::Camera, &[]);
-        let points: Vec<GatherPoint> = (0..40)
-            .map(|i| point(&mut rng, if i % 3 == 0 { &b } else { &a }, i))
+        let points: Vec<Point> = (0..40)
+            .map(|i| point(&mut rng, if i % 3 == 0 { &b } else { &a }))
             .collect();
-        let forest = GatherForest::build(&points, 1, 7);
+        let leaves: Vec<(&Material, GatherNode)> = points
+            .iter()
+            .map(|p| {
+                (
+                    p.material,
+                    GatherNode::leaf(p.strength, p.p, p.n, p.wo, p.kd, false),
+                )
+            })
+            .collect();
+        let forest = GatherForest::build(&leaves, 1, 7);
         // Materials in the order they first appear: a (point 1), then b... point 0 is b.
         assert_eq!(forest.trees.len(), 2);
         assert!(std::ptr::eq(forest.trees[0].material, &b));
@@ -261,10 +255,10 @@ mod tests {
                 assert!((node.strength - strength).abs() <= 1e-5 * strength);
                 for &m in &members {
                     let p = &points[m as usize];
-                    assert!(std::ptr::eq(p.sp.material, tree.material));
-                    assert!(node.bbox.contains(p.sp.p));
-                    assert!(node.normal.contains(p.sp.n) && node.view.contains(p.sp.wo));
-                    assert!(p.sp.kd.cmple(node.kd).all());
+                    assert!(std::ptr::eq(p.material, tree.material));
+                    assert!(node.bbox.contains(p.p));
+                    assert!(node.normal.contains(p.n) && node.view.contains(p.wo));
+                    assert!(p.kd.cmple(node.kd).all());
                 }
                 // Every set's representative is one of the node's points.
                 for set in 0..GATHER_SETS {
@@ -277,5 +271,8 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&s| s));
+        // A point in a medium: every direction is a "normal".
+        let volume = GatherNode::leaf(1.0, Vec3::ZERO, Vec3::ZERO, Vec3::X, Vec3::ONE, true);
+        assert!(volume.normal.contains(-Vec3::Z) && volume.normal.contains(Vec3::Y));
     }
 }

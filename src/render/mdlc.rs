@@ -9,7 +9,7 @@ use super::integrator::{Pixel, PixelIntegrator};
 use crate::color::luminance;
 use crate::cuts::{CutSettings, select_product_cut};
 use crate::embree::{self, Tracing};
-use crate::gather::GatherForest;
+use crate::gather::{GatherForest, GatherNode};
 use crate::lights::LightSet;
 use crate::lighttree::LightTrees;
 
@@ -35,7 +35,15 @@ impl PixelIntegrator for Mdlc<'_> {
         if points.is_empty() {
             return Vec3::ZERO;
         }
-        let forest = GatherForest::build(points, self.seed, pixel.key.pixel);
+        let leaves: Vec<_> = points
+            .iter()
+            .map(|p| {
+                let sp = &p.sp;
+                let leaf = GatherNode::leaf(p.strength, sp.p, sp.n, sp.wo, sp.kd, sp.volume);
+                (sp.material, leaf)
+            })
+            .collect();
+        let forest = GatherForest::build(&leaves, self.seed, pixel.key.pixel);
         let (radiance, cut) = select_product_cut(
             &forest,
             self.trees,

@@ -23,7 +23,8 @@ pub use geometry::Geometry;
 pub use material::{Lobe, Material};
 pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
 pub use settings::{
-    DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, Method, MethodSettings, Origin, Settings,
+    CutSettings, DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, Method, MethodSettings, Origin,
+    Settings,
 };
 pub use texture::Texture;
 

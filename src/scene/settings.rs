@@ -7,8 +7,26 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
-use crate::cuts::CutSettings;
 use crate::error::{Error, Result};
+
+/// The two knobs of cut selection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CutSettings {
+    /// Refine while the largest cluster bound exceeds this fraction of the estimate (0.02:
+    /// Weber's law).
+    pub threshold: f32,
+    /// Stop refining at this many clusters in the cut.
+    pub max_cut: u32,
+}
+
+impl Default for CutSettings {
+    fn default() -> Self {
+        CutSettings {
+            threshold: 0.02,
+            max_cut: 1000,
+        }
+    }
+}
 
 /// The integrators: the exact reference, Lightcuts, multidimensional lightcuts, and the
 /// methods they are compared against.
