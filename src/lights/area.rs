@@ -4,9 +4,9 @@
 
 use glam::{Vec2, Vec3};
 
-use super::point::OrientedLight;
 use crate::color::luminance;
 use crate::sampling::{Rng, Stream, radical_inverse_base2, square_to_triangle};
+use crate::scene::OrientedLight;
 use crate::scene::{Geometry, Material, Texture};
 
 /// A textured triangle is cut into n^2 pieces, n = this many per texel of its longest edge

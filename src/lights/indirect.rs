@@ -17,7 +17,6 @@ use std::f32::consts::PI;
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
-use super::point::{LightCounts, LightKind, LightSet, OrientedLight};
 use super::sampler::{LightSampler, PowerDistribution};
 use crate::color::luminance;
 use crate::embree::{self, Ray, offset_scale};
@@ -25,27 +24,8 @@ use crate::sampling::{
     Rng, Stream, radical_inverse_base2, square_to_cosine_hemisphere, square_to_disk,
     square_to_sphere, to_frame,
 };
-use crate::scene::Scene;
-
-/// `[indirect]`: how many VPLs, how deep, how clamped.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct IndirectSettings {
-    /// VPLs to create (a few more come back: the last path keeps all of its own); 0: none.
-    pub vpls: u32,
-    /// Diffuse reflections a path may make, each leaving a VPL; 1 is one-bounce indirect.
-    pub max_bounces: u32,
-    /// The smallest distance a VPL's G uses, as a fraction of the scene's diagonal; 0: none.
-    pub clamp: f32,
-}
-
-impl IndirectSettings {
-    /// No indirect light.
-    pub const OFF: IndirectSettings = IndirectSettings {
-        vpls: 0,
-        max_bounces: 0,
-        clamp: 0.0,
-    };
-}
+use crate::scene::{IndirectSettings, Scene};
+use crate::scene::{LightCounts, LightKind, LightSet, OrientedLight};
 
 /// Where a point light came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]

@@ -1,18 +1,18 @@
-//! Every light as point lights (notes section 1): the three types and the conversions that
-//! produce them.
+//! Every light as point lights (notes section 1): the conversions that produce the three types
+//! (the types themselves, which the scene file's `[[light]]` uses too, are in `scene`).
 
 mod area;
 mod environment;
 mod indirect;
-mod point;
 mod sampler;
-mod sky;
 
-pub use area::area_lights;
-pub use environment::{Environment, LatLong, Partition};
-pub use indirect::{
-    IndirectSettings, IndirectStats, Origins, Source, SourceCounts, instant_radiosity,
+/// The point-light types and the maps lights are converted from, where the scene defines
+/// them, under the names the conversions' users know.
+pub use crate::scene::{
+    DirectionalLight, Environment, IndirectSettings, LatLong, LightCounts, LightKind, LightSet,
+    OmniLight, OrientedLight, Sky, TURBIDITY_RANGE,
 };
-pub use point::{DirectionalLight, LightCounts, LightKind, LightSet, OmniLight, OrientedLight};
+pub use area::area_lights;
+pub use environment::Partition;
+pub use indirect::{IndirectStats, Origins, Source, SourceCounts, instant_radiosity};
 pub use sampler::{LightSampler, PowerDistribution, SampledLight};
-pub use sky::{Sky, TURBIDITY_RANGE};

@@ -13,8 +13,8 @@ use std::ops::Range;
 
 use glam::Vec3;
 
-use super::point::{LightCounts, LightKind, LightSet};
 use crate::color::luminance;
+use crate::scene::{LightCounts, LightKind, LightSet};
 
 /// A light a [`LightSampler`] chose: its type, its index within its type, and the probability
 /// of the choice.

@@ -2,14 +2,18 @@
 //! textures into one [`Scene`].
 
 mod camera;
+mod environment;
 mod file;
 mod fingerprint;
 mod geometry;
+pub(crate) mod latlong;
+mod light;
 mod load;
 mod material;
 mod medium;
 mod obj;
 mod settings;
+mod sky;
 mod texture;
 
 use std::path::PathBuf;
@@ -17,19 +21,22 @@ use std::path::PathBuf;
 use glam::Vec3;
 
 pub use camera::{Camera, Lens};
+pub use environment::Environment;
 pub use file::SceneFile;
 pub use fingerprint::{FileHash, Fingerprint};
 pub use geometry::Geometry;
+pub use latlong::LatLong;
+pub use light::{DirectionalLight, LightCounts, LightKind, LightSet, OmniLight, OrientedLight};
 pub use material::{Lobe, Material};
 pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
 pub use settings::{
-    CutSettings, DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, Method, MethodSettings, Origin,
-    Settings,
+    CutSettings, DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, IndirectSettings, Method,
+    MethodSettings, Origin, Settings,
 };
+pub use sky::{Sky, TURBIDITY_RANGE};
 pub use texture::Texture;
 
 use crate::error::{Error, Result};
-use crate::lights::{DirectionalLight, Environment, IndirectSettings, LightSet};
 use crate::limits::{
     BYTES_PER_LIGHT, BYTES_PER_PIXEL, MAX_FILM_PIXELS, MAX_LIGHTS, MAX_SPP,
     exceeds_available_memory, format_bytes,

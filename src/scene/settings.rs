@@ -371,6 +371,26 @@ fn check<T: std::fmt::Display, U>(
     })
 }
 
+/// `[indirect]`: how many VPLs, how deep, how clamped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IndirectSettings {
+    /// VPLs to create (a few more come back: the last path keeps all of its own); 0: none.
+    pub vpls: u32,
+    /// Diffuse reflections a path may make, each leaving a VPL; 1 is one-bounce indirect.
+    pub max_bounces: u32,
+    /// The smallest distance a VPL's G uses, as a fraction of the scene's diagonal; 0: none.
+    pub clamp: f32,
+}
+
+impl IndirectSettings {
+    /// No indirect light.
+    pub const OFF: IndirectSettings = IndirectSettings {
+        vpls: 0,
+        max_bounces: 0,
+        clamp: 0.0,
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

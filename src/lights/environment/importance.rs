@@ -4,9 +4,9 @@
 use glam::DVec3;
 
 use super::MapLight;
-use super::map::LatLong;
 use crate::color::luminance;
 use crate::sampling::{Rng, Stream};
+use crate::scene::LatLong;
 
 impl LatLong {
     /// Stratified importance sampling of `count` pixels (see [`Partition::Importance`]).

@@ -9,8 +9,9 @@ use std::f64::consts::{PI, TAU};
 use glam::DVec3;
 
 use super::MapLight;
-use super::map::{LatLong, direction_f64};
 use crate::color::luminance;
+use crate::scene::LatLong;
+use crate::scene::latlong::direction_f64;
 
 impl LatLong {
     /// Median cut into at most `count` regions (see [`Partition::MedianCut`]).

@@ -7,6 +7,8 @@ use super::*;
 use crate::error::{Error, Result};
 use crate::image::{Image, write_exr};
 use crate::sampling::{Rng, Stream};
+use crate::scene::LatLong;
+use glam::{Mat3, Vec3};
 
 fn sums(lights: &[DirectionalLight]) -> [f64; 3] {
     let mut sum = [0.0f64; 3];

@@ -11,10 +11,9 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 
 use super::file::{given, spanned_error};
-use super::{Scene, SceneFile, Settings, too_many_lights};
+use super::{IndirectSettings, Scene, SceneFile, Settings, too_many_lights};
 use crate::color::luminance;
 use crate::error::{Error, Result};
-use crate::lights::IndirectSettings;
 use crate::limits::{MAX_INTENSITY_TIMES_DIAGONAL_SQUARED, MAX_TOTAL_INTENSITY};
 use meshes::{MaterialOrigin, Meshes, meshes};
 use sections::{environment, film, indirect, medium_from_section, point_lights, sun_and_sky, view};

@@ -7,10 +7,6 @@ use glam::Vec3;
 
 use super::Source;
 use crate::error::{Error, Result};
-use crate::lights::{
-    DirectionalLight, Environment, IndirectSettings, LatLong, LightSet, OmniLight, OrientedLight,
-    Sky, TURBIDITY_RANGE,
-};
 use crate::limits::{MAX_BOUNCES, MAX_COORDINATE, MAX_MEDIUM_GATHER_POINTS};
 use crate::math::Aabb;
 use crate::scene::file::{
@@ -18,7 +14,9 @@ use crate::scene::file::{
     SunSection, Triple,
 };
 use crate::scene::{
-    Camera, EnvironmentLight, Film, Geometry, Lens, Medium, SKY_MAP_SAMPLES, SKY_MAP_WIDTH, View,
+    Camera, DirectionalLight, Environment, EnvironmentLight, Film, Geometry, IndirectSettings,
+    LatLong, Lens, LightSet, Medium, OmniLight, OrientedLight, SKY_MAP_SAMPLES, SKY_MAP_WIDTH, Sky,
+    TURBIDITY_RANGE, View,
 };
 
 /// `[film]` checked.

@@ -1,5 +1,5 @@
 //! Lat-long maps: the texels, their loading from EXR, and the geometry of the conventions
-//! of [the module](super) (directions, solid angles, the integral).
+//! of [`crate::scene::Environment`]'s module (directions, solid angles, the integral).
 
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
@@ -14,10 +14,10 @@ use crate::error::{Error, Result};
 /// module doc.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LatLong {
-    pub(super) width: usize,
-    pub(super) height: usize,
+    pub(crate) width: usize,
+    pub(crate) height: usize,
     /// Row-major, rows top (+Y) first.
-    pub(super) texels: Vec<Vec3>,
+    pub(crate) texels: Vec<Vec3>,
 }
 
 /// The solid angle of one pixel of row `row` of a `width` x `height` map, steradians.
@@ -206,7 +206,7 @@ impl LatLong {
     }
 
     /// The luminance energy of every pixel, luminance(L) dOmega, row-major.
-    pub(super) fn luminance_energy(&self) -> Vec<f64> {
+    pub(crate) fn luminance_energy(&self) -> Vec<f64> {
         let mut energy = Vec::with_capacity(self.texels.len());
         for (j, row) in self.texels.chunks_exact(self.width).enumerate() {
             let d_omega = self.solid_angle(j);
@@ -216,7 +216,7 @@ impl LatLong {
     }
 
     /// The unit direction toward the centre of pixel (`column`, `row`), f64.
-    pub(super) fn pixel_direction(&self, column: usize, row: usize) -> DVec3 {
+    pub(crate) fn pixel_direction(&self, column: usize, row: usize) -> DVec3 {
         let u = (column as f64 + 0.5) / self.width as f64;
         let v = (row as f64 + 0.5) / self.height as f64;
         direction_f64(u, v)
@@ -224,7 +224,7 @@ impl LatLong {
 }
 
 /// The unit direction at map coordinates (u, v), f64.
-pub(super) fn direction_f64(u: f64, v: f64) -> DVec3 {
+pub(crate) fn direction_f64(u: f64, v: f64) -> DVec3 {
     let (sin_theta, cos_theta) = (PI * v).sin_cos();
     let (sin_phi, cos_phi) = (TAU * u).sin_cos();
     DVec3::new(sin_theta * sin_phi, cos_theta, sin_theta * cos_phi)
