@@ -4,6 +4,7 @@
 mod compare;
 mod exr_io;
 mod falsecolor;
+pub mod font;
 mod png_out;
 mod sparse;
 mod tiles;

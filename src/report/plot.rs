@@ -3,33 +3,15 @@
 //! plotters into an RGB buffer and written as PNG.
 
 use std::path::Path;
-use std::sync::OnceLock;
 
 use plotters::prelude::*;
 
 use super::SceneReport;
 use crate::error::{Error, Result};
-use crate::image::write_rgb8;
+use crate::image::{font, write_rgb8};
 use crate::scene::Method;
 
-/// The font the labels are drawn in, carried in the binary (plotters draws text only with a
-/// font it is given): DejaVu Sans 2.37, `assets/fonts/DejaVuSans.ttf`, under the Bitstream
-/// Vera licence in `assets/fonts/DejaVuSans-LICENSE.txt`.
-const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-
 const SIZE: (u32, u32) = (900, 640);
-
-/// Registers [`FONT`] with plotters once per process.
-fn font() -> Result<()> {
-    static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-                .map_err(|_| "the embedded plot font is not one plotters can read".to_string())
-        })
-        .clone()
-        .map_err(Error::Internal)
-}
 
 /// A distinct colour per method, in the order they first appear.
 const COLOURS: [RGBColor; 6] = [
@@ -43,7 +25,7 @@ const COLOURS: [RGBColor; 6] = [
 
 /// Draws the plot of `report` into `path` (PNG).
 pub fn write_plot(path: &Path, report: &SceneReport) -> Result<()> {
-    font()?;
+    font::register()?;
     let (w, h) = SIZE;
     let mut buffer = vec![255u8; (w * h * 3) as usize];
     draw(&mut buffer, report).map_err(|e| Error::Internal(format!("plot: {e}")))?;
@@ -83,7 +65,7 @@ fn draw(buffer: &mut [u8], report: &SceneReport) -> std::result::Result<(), Stri
                 "{}: {} lights, {} x {}",
                 report.name, report.lights, report.width, report.height
             ),
-            ("sans-serif", 24),
+            (font::FAMILY, 24),
         )
         .margin(16)
         .x_label_area_size(48)
@@ -98,7 +80,7 @@ fn draw(buffer: &mut [u8], report: &SceneReport) -> std::result::Result<(), Stri
         .x_desc("seconds (full frame)")
         .y_desc("relative RMSE against brute force")
         .y_label_formatter(&|v| format!("{:.2}%", 100.0 * v))
-        .label_style(("sans-serif", 15))
+        .label_style((font::FAMILY, 15))
         .light_line_style(RGBColor(238, 238, 238))
         .draw()
         .map_err(|x| e(&x))?;
@@ -146,7 +128,7 @@ fn draw(buffer: &mut [u8], report: &SceneReport) -> std::result::Result<(), Stri
         .position(SeriesLabelPosition::LowerLeft)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
-        .label_font(("sans-serif", 15))
+        .label_font((font::FAMILY, 15))
         .draw()
         .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
