@@ -15,10 +15,10 @@ use crate::image::{
     write_false_color_marked, write_png, write_sparse,
 };
 use crate::render::{
-    IndirectReport, Pixels, Prepared, RenderOptions, RenderStats, Seconds, Selection,
+    IndirectReport, Pixels, Prepared, RenderOptions, RenderOutput, RenderStats, Seconds, Selection,
     read_prepared, render_observed,
 };
-use crate::scene::{Fingerprint, Method, MethodSettings, Scene};
+use crate::scene::{Fingerprint, Method, MethodSettings, Scene, Settings};
 
 /// Arguments of `lightcuts render`.
 #[derive(Debug, Args)]
@@ -151,44 +151,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     // Every output is checked before the scene is even read, so that no render is lost to a
     // typo in a path.
-    let out_ext = extension(&args.output);
-    if args.pixels.is_some() {
-        if out_ext == "exr" || out_ext == "png" {
-            return Err(Error::Usage(format!(
-                "--pixels writes a sparse pixel file, not an image: name it something like {}",
-                args.output.with_extension("sparse").display()
-            )));
-        }
-        if args.png.is_some() {
-            return Err(Error::Usage(
-                "--png needs an image; --pixels renders scattered pixels".into(),
-            ));
-        }
-    } else if out_ext != "exr" && out_ext != "png" {
-        return Err(Error::Usage(format!(
-            "{}: output must end in .exr or .png",
-            args.output.display()
-        )));
-    }
-    if (args.tile.is_some() || args.skip_existing) && out_ext != "exr" {
-        return Err(Error::Usage(format!(
-            "{}: --tile and --skip-existing write an EXR: name the output .exr",
-            args.output.display()
-        )));
-    }
-    if args.pixels.is_some() && !args.aov.is_empty() {
-        return Err(Error::Usage(
-            "--aov needs an image; --pixels renders scattered pixels".into(),
-        ));
-    }
-    let aov_paths = args.aov.iter().map(|(_, p)| p);
-    for path in std::iter::once(&args.output)
-        .chain(&args.png)
-        .chain(&args.stats)
-        .chain(aov_paths)
-    {
-        check_writable(path)?;
-    }
+    let out_ext = check_outputs(args)?;
     if args.threads == Some(0) {
         return Err(Error::Usage("--threads must be at least 1".into()));
     }
@@ -199,31 +162,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     apply_size(&mut scene, args)?;
     scene.check_resources()?;
     let load_seconds = start.elapsed().as_secs_f64();
-    // The scene's settings with the flags over them, checked once, here.
-    let mut settings = scene.settings.clone();
-    settings.method = args.method.unwrap_or(settings.method);
-    settings.threshold.flag(args.threshold);
-    settings.max_cut.flag(args.max_cut.map(i64::from));
-    settings.samples.flag(args.samples.map(i64::from));
-    settings.ward_fraction.flag(args.ward_fraction);
-    let integrator = settings.resolve()?;
+    let (settings, integrator) = settings(&scene, args)?;
     let method = integrator.method();
     let seed = args.seed.unwrap_or(scene.seed);
     scene.seed = seed;
-    let selection = match (args.pixels, args.crop, args.tile) {
-        (Some(n), _, _) => Selection::Subset(n),
-        (None, Some([x0, y0, x1, y1]), _) => Selection::Crop { x0, y0, x1, y1 },
-        (None, None, Some(tile)) => {
-            let (y0, y1) = tile.rows(scene.film.height)?;
-            Selection::Crop {
-                x0: 0,
-                y0,
-                x1: scene.film.width,
-                y1,
-            }
-        }
-        (None, None, None) => Selection::Full,
-    };
+    let selection = selection(args, &scene)?;
     // Validate the selection before the (possibly long) light conversion.
     let pixel_count = selection
         .pixels(scene.film.width, scene.film.height, seed)?
@@ -281,12 +224,118 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     progress.finish();
     prepared.rays.check_queries()?;
 
+    write_outputs(args, &out_ext, tag.as_ref(), &output)?;
+
+    let stats = stats(&prepared, &output, &settings, &options, load_seconds, start);
+    if let Some(path) = &args.stats {
+        let json =
+            serde_json::to_string_pretty(&stats).map_err(|e| Error::Internal(e.to_string()))?;
+        std::fs::write(path, json + "\n")
+            .map_err(|e| Error::Internal(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    if !args.quiet {
+        eprintln!(
+            "{}: {} px, {} lights, {:.1} shadow rays per eye ray, render {:.2} s, total {:.2} s",
+            args.output.display(),
+            stats.pixels,
+            prepared.lights.len(),
+            stats.shadow_rays_per_eye_ray,
+            stats.seconds.render,
+            stats.seconds.total
+        );
+    }
+    Ok(())
+}
+
+/// Checks every output path before the scene is even read, so that no render is lost to a
+/// typo in a path, and the flags that need an image or an EXR; returns the output's extension.
+fn check_outputs(args: &RenderArgs) -> Result<String> {
+    let out_ext = extension(&args.output);
+    if args.pixels.is_some() {
+        if out_ext == "exr" || out_ext == "png" {
+            return Err(Error::Usage(format!(
+                "--pixels writes a sparse pixel file, not an image: name it something like {}",
+                args.output.with_extension("sparse").display()
+            )));
+        }
+        if args.png.is_some() {
+            return Err(Error::Usage(
+                "--png needs an image; --pixels renders scattered pixels".into(),
+            ));
+        }
+    } else if out_ext != "exr" && out_ext != "png" {
+        return Err(Error::Usage(format!(
+            "{}: output must end in .exr or .png",
+            args.output.display()
+        )));
+    }
+    if (args.tile.is_some() || args.skip_existing) && out_ext != "exr" {
+        return Err(Error::Usage(format!(
+            "{}: --tile and --skip-existing write an EXR: name the output .exr",
+            args.output.display()
+        )));
+    }
+    if args.pixels.is_some() && !args.aov.is_empty() {
+        return Err(Error::Usage(
+            "--aov needs an image; --pixels renders scattered pixels".into(),
+        ));
+    }
+    let aov_paths = args.aov.iter().map(|(_, p)| p);
+    for path in std::iter::once(&args.output)
+        .chain(&args.png)
+        .chain(&args.stats)
+        .chain(aov_paths)
+    {
+        check_writable(path)?;
+    }
+    Ok(out_ext)
+}
+
+/// The scene's settings with the flags over them, checked once, here; and the integrator
+/// they name.
+fn settings(scene: &Scene, args: &RenderArgs) -> Result<(Settings, MethodSettings)> {
+    let mut settings = scene.settings.clone();
+    settings.method = args.method.unwrap_or(settings.method);
+    settings.threshold.flag(args.threshold);
+    settings.max_cut.flag(args.max_cut.map(i64::from));
+    settings.samples.flag(args.samples.map(i64::from));
+    settings.ward_fraction.flag(args.ward_fraction);
+    let integrator = settings.resolve()?;
+    Ok((settings, integrator))
+}
+
+/// The pixels `--pixels`, `--crop` or `--tile` select (the whole frame without them).
+fn selection(args: &RenderArgs, scene: &Scene) -> Result<Selection> {
+    Ok(match (args.pixels, args.crop, args.tile) {
+        (Some(n), _, _) => Selection::Subset(n),
+        (None, Some([x0, y0, x1, y1]), _) => Selection::Crop { x0, y0, x1, y1 },
+        (None, None, Some(tile)) => {
+            let (y0, y1) = tile.rows(scene.film.height)?;
+            Selection::Crop {
+                x0: 0,
+                y0,
+                x1: scene.film.width,
+                y1,
+            }
+        }
+        (None, None, None) => Selection::Full,
+    })
+}
+
+/// Writes the rendered pixels (EXR with its tag, PNG, or a sparse file), the `--png` preview
+/// and the `--aov` pictures.
+fn write_outputs(
+    args: &RenderArgs,
+    out_ext: &str,
+    tag: Option<&RenderTag>,
+    output: &RenderOutput,
+) -> Result<()> {
     match &output.pixels {
         Pixels::Image(image) => {
             if out_ext == "png" {
                 write_png(&args.output, image, args.exposure)?;
             } else {
-                let entries = tag.as_ref().map(RenderTag::entries).unwrap_or_default();
+                let entries = tag.map(RenderTag::entries).unwrap_or_default();
                 write_exr_tagged(&args.output, image, &entries)?;
             }
             if let Some(png) = &args.png {
@@ -321,9 +370,22 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
     }
 
+    Ok(())
+}
+
+/// What the render did, as `--stats` writes it.
+fn stats(
+    prepared: &Prepared,
+    output: &RenderOutput,
+    settings: &Settings,
+    options: &RenderOptions,
+    load_seconds: f64,
+    start: Instant,
+) -> RenderStats {
+    let (method, seed) = (options.integrator.method(), options.seed);
     let film = prepared.scene.film;
     let c = output.counters;
-    let stats = RenderStats {
+    RenderStats {
         method: method.name().into(),
         width: film.width,
         height: film.height,
@@ -371,25 +433,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             shadow_rays: output.shadow_ray_seconds,
             total: start.elapsed().as_secs_f64(),
         },
-    };
-    if let Some(path) = &args.stats {
-        let json =
-            serde_json::to_string_pretty(&stats).map_err(|e| Error::Internal(e.to_string()))?;
-        std::fs::write(path, json + "\n")
-            .map_err(|e| Error::Internal(format!("{}: cannot write: {e}", path.display())))?;
     }
-    if !args.quiet {
-        eprintln!(
-            "{}: {} px, {} lights, {:.1} shadow rays per eye ray, render {:.2} s, total {:.2} s",
-            args.output.display(),
-            stats.pixels,
-            prepared.lights.len(),
-            stats.shadow_rays_per_eye_ray,
-            stats.seconds.render,
-            stats.seconds.total
-        );
-    }
-    Ok(())
 }
 
 /// Progress on stderr: a bar on a terminal; elsewhere (a batch job's log) a line at every

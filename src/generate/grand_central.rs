@@ -9,6 +9,9 @@
 //! Lights: about 820 small emissive bulbs (eight chandeliers and fixtures along the
 //! cornices), 10 area-light samples each; the sun and sky through the windows; VPLs.
 //! The walls are two shells, the interior and a black exterior, as in the kitchen.
+//!
+//! Why one file of about 650 lines: it is one scene, its parts (hall, bays, ends, lights)
+//! placed against each other in one set of dimensions, and read together.
 
 use std::f32::consts::{FRAC_PI_2, PI};
 
