@@ -4,12 +4,12 @@
 
 mod common;
 
-use common::{Dir, FLOOR_OBJ, floor_scene, lightcuts, run, stderr};
+use common::{Dir, FLOOR_OBJ, floor_scene, full_frame_pixels, lightcuts, run, stderr};
 use glam::{Vec2, Vec3};
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::Image;
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
-use lightcuts::scene::{Method, MethodSettings, Scene};
+use lightcuts::render::{Pixels, Prepared, Selection};
+use lightcuts::scene::{Method, Scene};
 
 const SIGMA_A: [f32; 3] = [0.05, 0.1, 0.2];
 const SIGMA_S: [f32; 3] = [0.2, 0.3, 0.4];
@@ -190,16 +190,7 @@ fn fog_gives_the_same_bits_on_one_and_two_threads() {
     let path = dir.write("scene.toml", fog_scene("transmittance", 16));
     let prepared = Prepared::new(Scene::load(&path).unwrap(), 2).unwrap();
     for method in [Method::Brute, Method::Lightcuts, Method::Mdlc] {
-        let with = |threads| {
-            let options = RenderOptions {
-                threads,
-                ..RenderOptions::new(MethodSettings::defaults(method), Selection::Full)
-            };
-            match render(&prepared, &options).unwrap().pixels {
-                Pixels::Image(image) => image.pixels,
-                Pixels::Samples(_) => unreachable!(),
-            }
-        };
+        let with = |threads| full_frame_pixels(&prepared, method, threads);
         assert_eq!(with(1), with(2), "{method:?}");
     }
 }

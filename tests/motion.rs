@@ -6,11 +6,11 @@ mod common;
 
 use std::f32::consts::PI;
 
-use common::{Dir, FLOOR_OBJ, lightcuts, run, stderr};
+use common::{Dir, FLOOR_OBJ, full_frame_pixels, lightcuts, run, stderr};
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::Image;
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
-use lightcuts::scene::{Method, MethodSettings, Scene};
+use lightcuts::render::{Pixels, Prepared, Selection};
+use lightcuts::scene::{Method, Scene};
 
 /// The floor's albedo (grey, so that one channel tells all).
 const ALBEDO: f32 = 0.5;
@@ -151,16 +151,7 @@ fn motion_blur_gives_the_same_bits_on_one_and_two_threads() {
     .replace("fov_y_deg = 0.5", "fov_y_deg = 120.0");
     let prepared = prepare(&dir, &text, &occluder(-30.0, 40.0));
     for method in [Method::Brute, Method::Lightcuts, Method::Mdlc] {
-        let with = |threads| {
-            let options = RenderOptions {
-                threads,
-                ..RenderOptions::new(MethodSettings::defaults(method), Selection::Full)
-            };
-            match render(&prepared, &options).unwrap().pixels {
-                Pixels::Image(image) => image.pixels,
-                Pixels::Samples(_) => unreachable!(),
-            }
-        };
+        let with = |threads| full_frame_pixels(&prepared, method, threads);
         assert_eq!(with(1), with(2), "{method:?}");
     }
 }

@@ -38,15 +38,7 @@ impl Prepared {
     /// Converts the lights and builds the ray-tracing scene, with at most `threads` Embree
     /// build threads (0: all cores).
     pub fn new(scene: Scene, threads: usize) -> Result<Prepared> {
-        let start = Instant::now();
-        let device = Arc::new(embree::Device::new(threads)?);
-        let rays = embree::Scene::new(
-            device,
-            &scene.geometry.positions,
-            &scene.geometry.triangles,
-            &scene.geometry.motion,
-        )?;
-        let bvh_seconds = start.elapsed().as_secs_f64();
+        let (rays, bvh_seconds) = ray_scene(&scene, threads)?;
 
         let start = Instant::now();
         let mut origins = Origins::default();
@@ -111,15 +103,7 @@ impl Prepared {
         indirect: IndirectStats,
         trees: LightTrees,
     ) -> Result<Prepared> {
-        let start = Instant::now();
-        let device = Arc::new(embree::Device::new(threads)?);
-        let rays = embree::Scene::new(
-            device,
-            &scene.geometry.positions,
-            &scene.geometry.triangles,
-            &scene.geometry.motion,
-        )?;
-        let bvh_seconds = start.elapsed().as_secs_f64();
+        let (rays, bvh_seconds) = ray_scene(&scene, threads)?;
         Ok(Prepared {
             scene,
             lights,
@@ -170,4 +154,14 @@ impl Prepared {
     pub fn tree_sizes(&self) -> crate::lighttree::TreeSizes {
         self.trees.get().map(|t| t.0.sizes()).unwrap_or_default()
     }
+}
+
+/// The Embree scene of `scene`'s triangles (its moving ones with their motion), built with at
+/// most `threads` threads (0: all cores), and the seconds its build took.
+fn ray_scene(scene: &Scene, threads: usize) -> Result<(embree::Scene, f64)> {
+    let start = Instant::now();
+    let device = Arc::new(embree::Device::new(threads)?);
+    let g = &scene.geometry;
+    let rays = embree::Scene::new(device, &g.positions, &g.triangles, &g.motion)?;
+    Ok((rays, start.elapsed().as_secs_f64()))
 }

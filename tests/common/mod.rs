@@ -239,3 +239,26 @@ pub fn write_constant_exr(path: &Path, width: usize, height: usize, value: f32) 
     let image = lightcuts::image::Image::full(width, height, vec![[value; 3]; width * height]);
     lightcuts::image::write_exr(path, &image).expect("write EXR");
 }
+
+/// The pixels of a full-frame render of `prepared` by `method` (its default settings) with
+/// seed 1 on `threads` threads: what the same-bits tests compare.
+pub fn full_frame_pixels(
+    prepared: &lightcuts::render::Prepared,
+    method: lightcuts::scene::Method,
+    threads: usize,
+) -> Vec<[f32; 3]> {
+    let options = lightcuts::render::RenderOptions {
+        threads,
+        ..lightcuts::render::RenderOptions::new(
+            lightcuts::scene::MethodSettings::defaults(method),
+            lightcuts::render::Selection::Full,
+        )
+    };
+    match lightcuts::render::render(prepared, &options)
+        .expect("render")
+        .pixels
+    {
+        lightcuts::render::Pixels::Image(image) => image.pixels,
+        lightcuts::render::Pixels::Samples(_) => unreachable!("a full frame is an image"),
+    }
+}
