@@ -167,7 +167,7 @@ pub fn select_product_cut(
     mut term: impl FnMut(u32, LightKind, u32) -> Option<Term>,
     mut trace: impl FnMut(&[ShadowRay], &mut [bool]),
 ) -> (Vec3, CutStats) {
-    let by_index = [&lights.omni, &lights.oriented, &lights.directional];
+    let by_index = lights.as_array();
     let light_tree = |t: u8| {
         by_index[t as usize]
             .as_ref()

@@ -24,7 +24,7 @@ use crate::sampling::{
     Rng, Stream, radical_inverse_base2, square_to_cosine_hemisphere, square_to_disk,
     square_to_sphere, to_frame,
 };
-use crate::scene::{IndirectSettings, Scene};
+use crate::scene::{IndirectSettings, PerType, Scene};
 use crate::scene::{LightCounts, LightKind, LightSet, OrientedLight};
 
 /// Where a point light came from.
@@ -74,19 +74,15 @@ impl SourceCounts {
 /// in the order they were appended.
 #[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
 pub struct Origins {
-    omni: Vec<(usize, Source)>,
-    oriented: Vec<(usize, Source)>,
-    directional: Vec<(usize, Source)>,
+    /// Per type: the end of each run (one past its last light) and its source.
+    runs: PerType<Vec<(usize, Source)>>,
 }
 
 impl Origins {
     /// Records that the lights of `set` appended since the last call came from `source`.
     pub fn mark(&mut self, set: &LightSet, source: Source) {
-        for (runs, len) in [
-            (&mut self.omni, set.omni.len()),
-            (&mut self.oriented, set.oriented.len()),
-            (&mut self.directional, set.directional.len()),
-        ] {
+        let lens = set.counts();
+        for (runs, &len) in self.runs.as_mut_array().into_iter().zip(lens.as_array()) {
             if runs.last().map_or(0, |r| r.0) < len {
                 runs.push((len, source));
             }
@@ -96,7 +92,7 @@ impl Origins {
     /// How many lights of each source there are.
     pub fn counts(&self) -> SourceCounts {
         let mut counts = SourceCounts::default();
-        for runs in [&self.omni, &self.oriented, &self.directional] {
+        for runs in self.runs.as_array() {
             let mut start = 0;
             for &(end, source) in runs {
                 counts.add(source, end - start);
@@ -109,11 +105,7 @@ impl Origins {
     /// Where light `index` of type `kind` came from; `None` for a VPL (instant radiosity
     /// appends them after every marked run).
     pub fn source(&self, kind: LightKind, index: usize) -> Option<Source> {
-        let runs = match kind {
-            LightKind::Omni => &self.omni,
-            LightKind::Oriented => &self.oriented,
-            LightKind::Directional => &self.directional,
-        };
+        let runs = self.runs.get(kind);
         (index < runs.last().map_or(0, |r| r.0)).then(|| Self::of(runs, index))
     }
 
@@ -265,14 +257,14 @@ fn emitter(
     let i = index as usize;
     match kind {
         LightKind::Omni => Emitter {
-            source: Origins::of(&origins.omni, i),
+            source: Origins::of(&origins.runs.omni, i),
             kind: Kind::Omni(lights.omni[i].position),
             flux: lights.omni[i].flux(),
         },
         LightKind::Oriented => {
             let l = &lights.oriented[i];
             Emitter {
-                source: Origins::of(&origins.oriented, i),
+                source: Origins::of(&origins.runs.oriented, i),
                 kind: Kind::Oriented(l.position, l.normal),
                 flux: l.flux(),
             }
@@ -280,7 +272,7 @@ fn emitter(
         LightKind::Directional => {
             let l = &lights.directional[i];
             Emitter {
-                source: Origins::of(&origins.directional, i),
+                source: Origins::of(&origins.runs.directional, i),
                 kind: Kind::Directional(l.direction),
                 flux: l.flux(radius),
             }

@@ -10,7 +10,7 @@ mod sampler;
 /// them, under the names the conversions' users know.
 pub use crate::scene::{
     DirectionalLight, Environment, IndirectSettings, LatLong, LightCounts, LightKind, LightSet,
-    OmniLight, OrientedLight, Sky, TURBIDITY_RANGE,
+    OmniLight, OrientedLight, PerType, Sky, TURBIDITY_RANGE,
 };
 pub use area::area_lights;
 pub use environment::Partition;

@@ -9,7 +9,7 @@ use super::hierarchy::{Clustered, Hierarchy};
 use super::locally_ordered::RADIUS;
 use super::representatives::Representatives;
 use crate::color::luminance;
-use crate::lights::{LightKind, LightSet};
+use crate::lights::{LightKind, LightSet, PerType};
 use crate::math::{Aabb, Cone};
 use crate::sampling::{Rng, Stream};
 
@@ -159,15 +159,7 @@ pub struct TreeSizes {
 }
 
 /// The trees of a scene; a type without lights has none.
-#[derive(Clone, Debug, Default, Serialize, serde::Deserialize)]
-pub struct LightTrees {
-    /// Omni lights.
-    pub omni: Option<LightTree>,
-    /// Oriented lights.
-    pub oriented: Option<LightTree>,
-    /// Directional lights.
-    pub directional: Option<LightTree>,
-}
+pub type LightTrees = PerType<Option<LightTree>>;
 
 impl LightTrees {
     /// Builds a tree for each light type present in `lights`, with `sets` representative
@@ -228,9 +220,7 @@ impl LightTrees {
 
     /// The trees that exist.
     pub fn iter(&self) -> impl Iterator<Item = &LightTree> {
-        [&self.omni, &self.oriented, &self.directional]
-            .into_iter()
-            .flatten()
+        self.as_array().into_iter().flatten()
     }
 
     /// Node counts.

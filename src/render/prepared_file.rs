@@ -116,7 +116,7 @@ pub fn write_prepared(path: &Path, prepared: &Prepared, fingerprint: &Fingerprin
         fingerprint: fingerprint.clone(),
         seed: prepared.scene.seed,
         representative_sets: representative_sets(&prepared.scene),
-        lights: [counts.omni, counts.oriented, counts.directional].map(|n| n as u64),
+        lights: counts.as_array().map(|&n| n as u64),
         payload_bytes: payload.len() as u64,
         payload_sha256: Sha256::digest(&payload).into(),
     };
@@ -155,7 +155,7 @@ pub fn read_prepared(
     } = postcard::from_bytes(&payload)
         .map_err(|e| bad(format!("cannot decode the prepared scene: {e}")))?;
     let counts = lights.counts();
-    if [counts.omni, counts.oriented, counts.directional].map(|n| n as u64) != header.lights {
+    if counts.as_array().map(|&n| n as u64) != header.lights {
         return Err(bad("the light counts differ from its header's".into()));
     }
     check_trees(&lights, &trees, header.representative_sets as usize).map_err(bad)?;

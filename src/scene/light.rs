@@ -73,16 +73,50 @@ pub struct LightSet {
     pub directional: Vec<DirectionalLight>,
 }
 
-/// How many lights of each type, as the stats report them.
+/// One value for each of the three light types: the trees, the counts, where each light
+/// came from. Its fields have the types' names, so that it serialises as a struct of them.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
-pub struct LightCounts {
-    /// Omni lights.
-    pub omni: usize,
-    /// Oriented lights.
-    pub oriented: usize,
-    /// Directional lights.
-    pub directional: usize,
+pub struct PerType<T> {
+    /// For the omni lights.
+    pub omni: T,
+    /// For the oriented lights.
+    pub oriented: T,
+    /// For the directional lights.
+    pub directional: T,
 }
+
+impl<T> PerType<T> {
+    /// The value for `kind`.
+    pub fn get(&self, kind: LightKind) -> &T {
+        match kind {
+            LightKind::Omni => &self.omni,
+            LightKind::Oriented => &self.oriented,
+            LightKind::Directional => &self.directional,
+        }
+    }
+
+    /// The three values in [`LightKind::ALL`]'s order.
+    pub fn as_array(&self) -> [&T; 3] {
+        [&self.omni, &self.oriented, &self.directional]
+    }
+
+    /// The three values in [`LightKind::ALL`]'s order, to change.
+    pub fn as_mut_array(&mut self) -> [&mut T; 3] {
+        [&mut self.omni, &mut self.oriented, &mut self.directional]
+    }
+
+    /// `f` of each value, type by type.
+    pub fn map<U>(self, mut f: impl FnMut(LightKind, T) -> U) -> PerType<U> {
+        PerType {
+            omni: f(LightKind::Omni, self.omni),
+            oriented: f(LightKind::Oriented, self.oriented),
+            directional: f(LightKind::Directional, self.directional),
+        }
+    }
+}
+
+/// How many lights of each type, as the stats report them.
+pub type LightCounts = PerType<usize>;
 
 impl LightCounts {
     /// The type and the index within its type of light `flat`, numbering every light of the
@@ -134,4 +168,10 @@ pub enum LightKind {
     Oriented,
     /// G = 1; boxes bound travel directions.
     Directional,
+}
+
+impl LightKind {
+    /// Every type, in the order lights are numbered across a set (see
+    /// [`LightCounts::locate`]).
+    pub const ALL: [LightKind; 3] = [LightKind::Omni, LightKind::Oriented, LightKind::Directional];
 }

@@ -26,7 +26,9 @@ pub use file::SceneFile;
 pub use fingerprint::{FileHash, Fingerprint};
 pub use geometry::Geometry;
 pub use latlong::LatLong;
-pub use light::{DirectionalLight, LightCounts, LightKind, LightSet, OmniLight, OrientedLight};
+pub use light::{
+    DirectionalLight, LightCounts, LightKind, LightSet, OmniLight, OrientedLight, PerType,
+};
 pub use material::{Lobe, Material};
 pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
 pub use settings::{
