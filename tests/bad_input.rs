@@ -3,20 +3,7 @@
 
 mod common;
 
-use common::{Dir, FLOOR_OBJ, cornell_box, floor_scene, lightcuts, stderr};
-
-/// Runs `lightcuts args`, asserts exit code 2 with no panic, and returns stderr.
-fn fails(args: &[&str]) -> String {
-    let o = lightcuts(args);
-    let err = stderr(&o);
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "expected exit code 2; stderr: {err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    err
-}
+use common::{Dir, FLOOR_OBJ, cornell_box, fails, floor_scene, lightcuts, stderr};
 
 /// A floor scene with `extra` TOML, the floor OBJ replaced by `obj` if given.
 fn scene(dir: &Dir, extra: &str, obj: Option<&str>) -> String {

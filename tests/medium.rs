@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Dir, FLOOR_OBJ, floor_scene, full_frame_pixels, lightcuts, run, stderr};
+use common::{Dir, FLOOR_OBJ, floor_scene, full_frame_pixels, render_fails, run};
 use glam::{Vec2, Vec3};
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::Image;
@@ -255,34 +255,16 @@ fn bad_medium_keys_are_named() {
     ] {
         assert!(base.contains(from), "{from}");
         let path = dir.write("scene.toml", base.replace(from, to));
-        let o = lightcuts(&[
-            "render",
-            path.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
-        let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        let err = render_fails(&path, &out, &[]);
         assert!(
-            err.contains("scene.toml:") && err.contains(key) && !err.contains("panicked"),
+            err.contains("scene.toml:") && err.contains(key),
             "{to}: {err}"
         );
     }
     // The region baselines trace eye rays of their own, without the medium.
     let path = dir.write("scene.toml", &base);
     for method in ["swz94", "fernandez02", "donikian06", "light-bvh"] {
-        let o = lightcuts(&[
-            "render",
-            path.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--method",
-            method,
-        ]);
-        let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{err}");
+        let err = render_fails(&path, &out, &["--method", method]);
         assert!(err.contains(method) && err.contains("medium"), "{err}");
     }
 }

@@ -6,7 +6,7 @@ mod common;
 
 use std::f32::consts::PI;
 
-use common::{Dir, FLOOR_OBJ, full_frame_pixels, lightcuts, run, stderr};
+use common::{Dir, FLOOR_OBJ, full_frame_pixels, render_fails, run};
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::Image;
 use lightcuts::render::{Pixels, Prepared, Selection};
@@ -161,20 +161,7 @@ fn fails(dir: &Dir, text: &str, args: &[&str]) -> String {
     dir.write("floor.obj", FLOOR_OBJ);
     dir.write("occluder.obj", occluder(-30.0, 40.0));
     let path = dir.write("scene.toml", text);
-    let out = dir.path("out.exr");
-    let mut all = vec![
-        "render",
-        path.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    all.extend(args);
-    let o = lightcuts(&all);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    err
+    render_fails(&path, &dir.path("out.exr"), args)
 }
 
 #[test]

@@ -218,7 +218,12 @@ pub fn render_observed(
         .num_threads(options.threads)
         .build()
         .map_err(|e| Error::Internal(format!("cannot start threads: {e}")))?;
-    let camera = prepared.scene.camera();
+    let sensor = Sensor {
+        camera: prepared.scene.camera(),
+        seed: options.seed,
+        // Decided once, not per pixel: finding a moving vertex scans the geometry.
+        motion: prepared.scene.view.shutter_open() && prepared.scene.geometry.moves(),
+    };
     let integrator = integrator(prepared, options);
 
     let (start, start_ticks) = (Instant::now(), ticks());
@@ -235,9 +240,8 @@ pub fn render_observed(
                     .map(|&xy| {
                         pixel(
                             prepared,
-                            &camera,
+                            &sensor,
                             integrator.as_ref(),
-                            options.seed,
                             xy,
                             &mut points,
                             &mut counters,
@@ -429,14 +433,22 @@ fn scattering_points<'a>(
     }
 }
 
+/// What every pixel's eye rays share.
+struct Sensor {
+    camera: Camera,
+    /// The render's seed.
+    seed: u64,
+    /// Whether the eye rays get shutter times (the shutter is open and something moves).
+    motion: bool,
+}
+
 /// One pixel: its eye rays ([`eye_rays`]) traced, emission and background weighed in
 /// directly, the hits handed to the integrator as gather points (in `points`, reused between
 /// pixels); with the mean size of its cuts and whether one stopped at `max_cut`.
 fn pixel<'a>(
     prepared: &'a Prepared,
-    camera: &Camera,
+    sensor: &Sensor,
     integrator: &dyn PixelIntegrator,
-    seed: u64,
     (x, y): (u32, u32),
     points: &mut Vec<GatherPoint<'a>>,
     counters: &mut Counters,
@@ -446,10 +458,15 @@ fn pixel<'a>(
     let film = prepared.scene.film;
     points.clear();
     let mut direct = Vec3::ZERO;
-    let motion = prepared.scene.view.shutter_open() && prepared.scene.geometry.moves();
     let medium = prepared.scene.medium.as_ref();
     let index = y as u64 * film.width as u64 + x as u64;
-    for eye in eye_rays(camera, film.width, film.spp, seed, (x, y), motion) {
+    let Sensor {
+        camera,
+        seed,
+        motion,
+    } = sensor;
+    let seed = *seed;
+    for eye in eye_rays(camera, film.width, film.spp, seed, (x, y), *motion) {
         counters.eye_rays += 1;
         let hit = prepared.rays.intersect(&eye.ray);
         if let Some(m) = medium {

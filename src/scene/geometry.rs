@@ -42,14 +42,6 @@ impl Geometry {
         self.motion.iter().any(|d| *d != Vec3::ZERO)
     }
 
-    /// Whether triangle `tri` moves during the shutter.
-    pub fn triangle_moves(&self, tri: usize) -> bool {
-        !self.motion.is_empty()
-            && self.triangles[tri]
-                .iter()
-                .any(|&i| self.motion[i as usize] != Vec3::ZERO)
-    }
-
     /// Radius of the sphere around the vertices' box (half its diagonal; 0 without
     /// vertices), scene units: where a directional light's flux is counted.
     pub fn bounding_radius(&self) -> f32 {

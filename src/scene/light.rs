@@ -95,23 +95,14 @@ impl<T> PerType<T> {
         }
     }
 
-    /// The three values in [`LightKind::ALL`]'s order.
+    /// The three values: omni, oriented, directional.
     pub fn as_array(&self) -> [&T; 3] {
         [&self.omni, &self.oriented, &self.directional]
     }
 
-    /// The three values in [`LightKind::ALL`]'s order, to change.
+    /// The three values, omni, oriented, directional, to change.
     pub fn as_mut_array(&mut self) -> [&mut T; 3] {
         [&mut self.omni, &mut self.oriented, &mut self.directional]
-    }
-
-    /// `f` of each value, type by type.
-    pub fn map<U>(self, mut f: impl FnMut(LightKind, T) -> U) -> PerType<U> {
-        PerType {
-            omni: f(LightKind::Omni, self.omni),
-            oriented: f(LightKind::Oriented, self.oriented),
-            directional: f(LightKind::Directional, self.directional),
-        }
     }
 }
 
@@ -168,10 +159,4 @@ pub enum LightKind {
     Oriented,
     /// G = 1; boxes bound travel directions.
     Directional,
-}
-
-impl LightKind {
-    /// Every type, in the order lights are numbered across a set (see
-    /// [`LightCounts::locate`]).
-    pub const ALL: [LightKind; 3] = [LightKind::Omni, LightKind::Oriented, LightKind::Directional];
 }

@@ -40,6 +40,33 @@ pub fn lightcuts<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
         .expect("run lightcuts")
 }
 
+/// Runs `lightcuts args`, asserts exit code 2 (bad input) with no panic, and returns stderr.
+pub fn fails(args: &[&str]) -> String {
+    let o = lightcuts(args);
+    let err = stderr(&o);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "expected exit code 2; stderr: {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+/// `lightcuts render SCENE -o OUT --quiet` plus `args`, expected to fail as [`fails`] does;
+/// returns stderr.
+pub fn render_fails(scene: &Path, out: &Path, args: &[&str]) -> String {
+    let mut all = vec![
+        "render",
+        scene.to_str().expect("UTF-8 path"),
+        "-o",
+        out.to_str().expect("UTF-8 path"),
+        "--quiet",
+    ];
+    all.extend(args);
+    fails(&all)
+}
+
 /// stderr as text.
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
