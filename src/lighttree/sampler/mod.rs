@@ -39,12 +39,14 @@
 //! light there can contribute, and the draw gives no light.
 //!
 //! Cost: what a node's importance needs and does not depend on the receiver (its box's centre
-//! and squared half diagonal, the sine and cosine of its cone's half-angle, its intensity's
-//! luminance) is computed once, into a 48-byte [`SamplingNode`], and the two children of a
-//! cluster sit side by side in depth-first order (as pbrt-v4's `LightBVHNode`s and the cut's
-//! packed trees), so that a step of a descent reads one record of 96 bytes and evaluates
-//! the two importances with no trigonometry; each step is then a few square roots and
-//! divisions. The values are the bits the same formula gives on the tree's nodes.
+//! and padded radius, the sine and cosine of its cone's half-angle, its intensity's
+//! luminance) is computed once, and the two children of a cluster sit side by side in
+//! depth-first order in one structure-of-arrays [`Pair`] (as pbrt-v4's `LightBVHNode`s and
+//! the cut's packed trees). A step of a descent evaluates four importances in the lanes of
+//! SIMD vectors (the children's children, ahead of the choice: [`SamplingTree::descend`]),
+//! each with no trigonometry and no division: the sines and cosines are lengths over the
+//! distance and the importances fractions ([`importances`]). The values are pbrt-v4's
+//! formula rounded otherwise; the unit tests check them against the former per-node form.
 //!
 //! Simplifications, named: no adaptive tree splitting (Conty Estevez and Kulla's splitting of
 //! a sample into several down clusters whose estimate is uncertain), and the directional
@@ -54,7 +56,7 @@
 
 use std::cell::Cell;
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use super::tree::{LightTree, LightTrees, Node};
 use crate::color::luminance;
@@ -63,8 +65,8 @@ use crate::lights::{LightKind, LightSampler, SampledLight};
 /// The largest f64 below 1: where a rescaled random number is clamped.
 const ONE_MINUS_EPSILON: f64 = 1.0 - f64::EPSILON / 2.0;
 
-/// Relative growth of a cluster's bounding sphere, so that float rounding in the angles never
-/// makes a cluster that can contribute look as if it cannot.
+/// Relative growth of a cluster's bounding sphere's squared radius, so that float rounding in
+/// the angles never makes a cluster that can contribute look as if it cannot.
 const SPHERE_PAD: f32 = 1e-4;
 
 /// [`SamplingNode::next`] of a leaf: this bit and the light's index.
@@ -76,8 +78,8 @@ struct SamplingNode {
     /// The centre of the box of positions; for directional lights the negated centre of the
     /// box of travel directions (the direction toward the lights, seen from the origin).
     centre: Vec3,
-    /// The squared radius of the bounding sphere: a quarter of the box's squared diagonal.
-    r2: f32,
+    /// The radius of the bounding sphere, half the box's diagonal, padded by [`SPHERE_PAD`].
+    radius: f32,
     /// The axis of the cone of normals (oriented lights).
     axis: Vec3,
     /// Sine of the cone's half-angle.
@@ -86,14 +88,26 @@ struct SamplingNode {
     cos_o: f32,
     /// Luminance of the total intensity, at least 0.
     intensity: f32,
-    /// The smallest squared distance the importance divides by: `r2` and the clamp
-    /// distance squared, whichever is larger.
+    /// The smallest squared distance the importance divides by: the sphere's squared radius
+    /// (unpadded) and the clamp distance squared, whichever is larger.
     d2_min: f32,
     /// A cluster: the index of its children's pair; a leaf: [`LEAF`] | its light's index.
     next: u32,
 }
 
 impl SamplingNode {
+    /// A node of no intensity (importance 0 everywhere): the empty second lane of a root.
+    const EMPTY: SamplingNode = SamplingNode {
+        centre: Vec3::ZERO,
+        radius: 0.0,
+        axis: Vec3::Z,
+        sin_o: 0.0,
+        cos_o: 1.0,
+        intensity: 0.0,
+        d2_min: 0.0,
+        next: LEAF,
+    };
+
     /// The sampling form of `node` of a tree of `kind` lights, `next` as [`Self::next`].
     fn new(kind: LightKind, node: &Node, next: u32) -> SamplingNode {
         let centre = node.bbox.centre();
@@ -104,7 +118,7 @@ impl SamplingNode {
                 LightKind::Directional => -centre,
                 LightKind::Omni | LightKind::Oriented => centre,
             },
-            r2,
+            radius: (r2 * (1.0 + SPHERE_PAD)).sqrt(),
             axis: node.cone.axis,
             sin_o,
             cos_o,
@@ -115,99 +129,164 @@ impl SamplingNode {
     }
 }
 
-/// cos(max(0, a - b)) from the sines and cosines of angles a and b in [0, pi] (pbrt-v4's
-/// `CosSubClamped`).
-#[inline(always)]
-fn cos_sub_clamped(sin_a: f32, cos_a: f32, sin_b: f32, cos_b: f32) -> f32 {
-    if cos_a > cos_b {
-        1.0
-    } else {
-        cos_a * cos_b + sin_a * sin_b
-    }
+/// Two sibling nodes in structure-of-arrays form, lane 0 the first child and lane 1 the
+/// second, so that the two importances of a step of a descent are computed side by side
+/// (the compiler puts the lanes in one SIMD register) from one 96-byte record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+struct Pair {
+    /// [`SamplingNode::centre`]'s x, y and z.
+    centre: [[f32; 2]; 3],
+    /// [`SamplingNode::axis`]'s x, y and z.
+    axis: [[f32; 2]; 3],
+    radius: [f32; 2],
+    sin_o: [f32; 2],
+    cos_o: [f32; 2],
+    intensity: [f32; 2],
+    d2_min: [f32; 2],
+    next: [u32; 2],
 }
 
-/// sin(max(0, a - b)), as [`cos_sub_clamped`].
-#[inline(always)]
-fn sin_sub_clamped(sin_a: f32, cos_a: f32, sin_b: f32, cos_b: f32) -> f32 {
-    if cos_a > cos_b {
-        0.0
-    } else {
-        sin_a * cos_b - cos_a * sin_b
-    }
-}
-
-/// sin of the angle whose cosine is `cos`.
-#[inline(always)]
-fn sin_of(cos: f32) -> f32 {
-    (1.0 - cos * cos).max(0.0).sqrt()
-}
-
-/// The sine and cosine of the half-angle of the cone from a point at squared distance `d2`
-/// that holds a sphere of squared radius `r2` (padded): the whole sphere of directions,
-/// (0, -1), from inside it.
-#[inline(always)]
-fn subtended(d2: f32, r2: f32) -> (f32, f32) {
-    let r2 = r2 * (1.0 + SPHERE_PAD);
-    if r2 == 0.0 {
-        (0.0, 1.0)
-    } else if d2 > r2 {
-        let sin2 = r2 / d2;
-        (sin2.sqrt(), (1.0 - sin2).sqrt())
-    } else {
-        (0.0, -1.0)
-    }
-}
-
-/// The importance of `node` of a tree of `kind` lights at the receiver at `p` with unit
-/// normal `n` (turned to the viewer): the module documentation gives the formula. Luminous
-/// intensity times cosines over a squared distance (scene units); 0 only when no light of the
-/// cluster can light the point. Inlined into the descent, where `kind` is a constant.
-#[inline(always)]
-fn importance(kind: LightKind, p: Vec3, n: Vec3, node: &SamplingNode) -> f64 {
-    let intensity = node.intensity as f64;
-    if intensity == 0.0 {
-        return 0.0;
-    }
-    // From the point toward the cluster's centre.
-    let toward = match kind {
-        LightKind::Directional => node.centre,
-        LightKind::Omni | LightKind::Oriented => node.centre - p,
-    };
-    let length2 = toward.length_squared();
-    let (sin_b, cos_b) = subtended(length2, node.r2);
-    // The receiver's cosine, lowered by the cluster's angular radius theta_b.
-    let wi = if length2 > 0.0 {
-        toward / length2.sqrt()
-    } else {
-        Vec3::ZERO
-    };
-    let cos_i = n.dot(wi);
-    let cos_i = cos_sub_clamped(sin_of(cos_i), cos_i, sin_b, cos_b);
-    if cos_i <= 0.0 {
-        return 0.0;
-    }
-    let emitter = match kind {
-        LightKind::Oriented => {
-            // The emitters' cosine toward the point: the angle from the cone's axis to the
-            // direction toward the point, lowered by the cone's half-angle theta_o, then by
-            // theta_b; a cosine emitter emits up to 90 degrees.
-            let cos_w = node.axis.dot(-wi);
-            let (sin_w, cos_w) = (sin_of(cos_w), cos_w);
-            let cos_x = cos_sub_clamped(sin_w, cos_w, node.sin_o, node.cos_o);
-            let sin_x = sin_sub_clamped(sin_w, cos_w, node.sin_o, node.cos_o);
-            let cos_p = cos_sub_clamped(sin_x, cos_x, sin_b, cos_b);
-            if cos_p <= 0.0 {
-                return 0.0;
-            }
-            cos_p as f64
+impl Pair {
+    fn new(nodes: [SamplingNode; 2]) -> Pair {
+        let lanes = |f: fn(&SamplingNode) -> f32| nodes.map(|n| f(&n));
+        Pair {
+            centre: [
+                lanes(|n| n.centre.x),
+                lanes(|n| n.centre.y),
+                lanes(|n| n.centre.z),
+            ],
+            axis: [
+                lanes(|n| n.axis.x),
+                lanes(|n| n.axis.y),
+                lanes(|n| n.axis.z),
+            ],
+            radius: lanes(|n| n.radius),
+            sin_o: lanes(|n| n.sin_o),
+            cos_o: lanes(|n| n.cos_o),
+            intensity: lanes(|n| n.intensity),
+            d2_min: lanes(|n| n.d2_min),
+            next: nodes.map(|n| n.next),
         }
-        LightKind::Omni | LightKind::Directional => 1.0,
+    }
+}
+
+/// The importances of the four nodes of `pairs` (both children of each) of a tree of `kind`
+/// lights at the receiver at `p` with unit normal `n` (turned to the viewer), each as a
+/// fraction: numerators and (positive) denominators in f64, in the order of the pairs and
+/// their children. The module documentation gives the formula; 0 only when no light of the
+/// cluster can light the point. The four nodes are the four lanes of SIMD vectors; inlined
+/// into the descent, where `kind` is a constant.
+///
+/// The same angles as pbrt-v4's `LightBounds::Importance`, without normalising a direction:
+/// with t the vector from p to the centre, L = |t|^2 and d = sqrt(L), every sine and cosine
+/// is a length over d (sin_b = r / d, cos_b = sqrt(L - r^2) / d, cos_i = n.t / d,
+/// sin_i = sqrt(L - (n.t)^2) / d, and so on), so a cosine lowered by theta_b,
+/// cos_a cos_b + sin_a sin_b, is a length over L. What a node costs is then four square roots
+/// (two for omni and directional lights: d is needed only against the cone's cosine) and no
+/// division; the fractions are kept unreduced, as the choice between two siblings needs only
+/// the ratio of their importances ([`weights`]), and multiplied out in f64, where products
+/// of f32 can neither overflow nor underflow.
+#[inline(always)]
+fn importances(kind: LightKind, p: Vec3, n: Vec3, pairs: [&Pair; 2]) -> ([f64; 4], [f64; 4]) {
+    let [a, b] = pairs;
+    let lanes = |f: fn(&Pair) -> [f32; 2]| {
+        let (a, b) = (f(a), f(b));
+        Vec4::new(a[0], a[1], b[0], b[1])
+    };
+    let (cx, cy, cz) = (
+        lanes(|q| q.centre[0]),
+        lanes(|q| q.centre[1]),
+        lanes(|q| q.centre[2]),
+    );
+    // From the point toward the cluster's centre.
+    let (tx, ty, tz) = match kind {
+        LightKind::Directional => (cx, cy, cz),
+        LightKind::Omni | LightKind::Oriented => (cx - p.x, cy - p.y, cz - p.z),
+    };
+    let l = tx * tx + ty * ty + tz * tz;
+    // Denominators are at least the smallest normal f32, so that a node's fraction is never
+    // 0 / 0 (products of three of them stay normal in f64).
+    let l_den = l.max(Vec4::splat(f32::MIN_POSITIVE));
+    let r = lanes(|q| q.radius);
+    let r2 = r * r;
+    // Inside the sphere theta_b covers every direction: both cosines are 1.
+    let inside = r2.cmpgt(Vec4::ZERO) & l.cmple(r2);
+    // d cos_b and d sin_i.
+    let x = tx * n.x + ty * n.y + tz * n.z;
+    let b = (l - r2).max(Vec4::ZERO).sqrt();
+    let xs = (l - x * x).max(Vec4::ZERO).sqrt();
+    // The receiver's cosine lowered by theta_b (pbrt-v4's `CosSubClamped`: 1 when
+    // theta_i <= theta_b), times L.
+    let clamped = inside | x.cmpgt(b);
+    let ci_num = Vec4::select(clamped, Vec4::ONE, (x * b + xs * r).max(Vec4::ZERO));
+    let ci_den = Vec4::select(clamped, Vec4::ONE, l_den);
+    let (cp_num, cp_den) = match kind {
+        LightKind::Oriented => {
+            // The emitters' cosine toward the point: the angle theta_w from the cone's axis
+            // to the direction toward the point, lowered by the cone's half-angle theta_o
+            // (1 when theta_w <= theta_o), then by theta_b; times L. A cosine emitter emits
+            // up to 90 degrees: 0 past it.
+            let (ax, ay, az) = (
+                lanes(|q| q.axis[0]),
+                lanes(|q| q.axis[1]),
+                lanes(|q| q.axis[2]),
+            );
+            let (sin_o, cos_o) = (lanes(|q| q.sin_o), lanes(|q| q.cos_o));
+            let y = -(tx * ax + ty * ay + tz * az);
+            let ys = (l - y * y).max(Vec4::ZERO).sqrt();
+            let d = l.sqrt();
+            // d cos(theta_w - theta_o) and d sin(theta_w - theta_o).
+            let cx = y * cos_o + ys * sin_o;
+            let sx = ys * cos_o - y * sin_o;
+            let clamped = inside | y.cmpgt(d * cos_o) | cx.cmpgt(b);
+            (
+                Vec4::select(clamped, Vec4::ONE, (cx * b + sx * r).max(Vec4::ZERO)),
+                Vec4::select(clamped, Vec4::ONE, l_den),
+            )
+        }
+        LightKind::Omni | LightKind::Directional => (Vec4::ONE, Vec4::ONE),
     };
     let d2 = match kind {
-        LightKind::Directional => 1.0,
-        _ => (length2.max(node.d2_min) as f64).max(f64::MIN_POSITIVE),
+        LightKind::Directional => Vec4::ONE,
+        LightKind::Omni | LightKind::Oriented => l_den.max(lanes(|q| q.d2_min)),
     };
-    intensity * emitter * cos_i as f64 / d2
+    let f64s = |a: Vec4, b: Vec4, c: Vec4| (a.as_dvec4() * b.as_dvec4() * c.as_dvec4()).to_array();
+    (
+        f64s(lanes(|q| q.intensity), ci_num, cp_num),
+        f64s(ci_den, cp_den, d2),
+    )
+}
+
+/// The importance of `node` of a tree of `kind` lights at (`p`, `n`), as [`importances`]
+/// gives it: luminous intensity times cosines over a squared distance (scene units).
+fn importance(kind: LightKind, p: Vec3, n: Vec3, node: &SamplingNode) -> f64 {
+    let pair = Pair::new([*node, SamplingNode::EMPTY]);
+    let (num, den) = importances(kind, p, n, [&pair; 2]);
+    num[0] / den[0]
+}
+
+/// The weights of the siblings of pair `i` (0 or 1) of [`importances`]' fractions (`num`,
+/// `den`): in the ratio of their importances, num_0 den_1 against num_1 den_0, without a
+/// division.
+#[inline(always)]
+fn weights((num, den): ([f64; 4], [f64; 4]), i: usize) -> [f64; 2] {
+    let (a, b) = (2 * i, 2 * i + 1);
+    [num[a] * den[b], num[b] * den[a]]
+}
+
+/// One step of a descent: the child chosen by `u` in [0, 1) between siblings of weights `w`
+/// (not both 0), its probability and `u` rescaled to [0, 1) within its interval, as pbrt-v4's
+/// `SampleDiscrete`. The choice compares u (w_0 + w_1) with w_0 and so does not wait on a
+/// division.
+#[inline(always)]
+fn choose(w: [f64; 2], u: f64) -> (usize, f64, f64) {
+    let sum = w[0] + w[1];
+    let us = u * sum;
+    let child = usize::from(us >= w[0] && w[1] != 0.0);
+    let below = if child == 0 { 0.0 } else { w[0] };
+    let (p, u) = (w[child] / sum, (us - below) / w[child]);
+    (child, p, u.clamp(0.0, ONE_MINUS_EPSILON))
 }
 
 /// One tree in sampling form: the root, and the two children of every cluster side by side
@@ -216,7 +295,7 @@ fn importance(kind: LightKind, p: Vec3, n: Vec3, node: &SamplingNode) -> f64 {
 struct SamplingTree {
     kind: LightKind,
     root: SamplingNode,
-    pairs: Vec<[SamplingNode; 2]>,
+    pairs: Vec<Pair>,
 }
 
 impl SamplingTree {
@@ -249,7 +328,7 @@ impl SamplingTree {
             .iter()
             .map(|&c| {
                 let [a, b] = nodes[c as usize].children.expect("clusters have children");
-                [pack(a), pack(b)]
+                Pair::new([pack(a), pack(b)])
             })
             .collect();
         SamplingTree {
@@ -259,27 +338,23 @@ impl SamplingTree {
         }
     }
 
-    /// The importances at (`p`, `n`) of the children of `node` (a cluster; a leaf has none:
-    /// zeros), `kind` the tree's.
+    /// The pair of children of the node `next` refers to, or (for a leaf, which has none)
+    /// the first pair, whose importances are then computed for nothing.
     #[inline(always)]
-    fn importances(&self, kind: LightKind, node: &SamplingNode, p: Vec3, n: Vec3) -> [f64; 2] {
-        if node.next & LEAF != 0 {
-            return [0.0; 2];
-        }
-        let children = &self.pairs[node.next as usize];
-        [
-            importance(kind, p, n, &children[0]),
-            importance(kind, p, n, &children[1]),
-        ]
+    fn children(&self, next: u32) -> &Pair {
+        &self.pairs[if next & LEAF == 0 { next as usize } else { 0 }]
     }
 
     /// The descent from the root with `u` in [0, 1), `p_root` the probability of this tree:
     /// the light reached and its probability, or `None` at a dead end (both children of
-    /// importance 0). Adds the nodes whose importance it computed to `visited`.
+    /// importance 0). Adds the nodes it chose between to `visited`.
     ///
-    /// The cost is the importances' square roots and divisions, not memory or the choice:
-    /// computing the next level's importances ahead of each choice (so that they would not
-    /// wait on its unpredictable branch) measured 1.4x slower, for the two importances more.
+    /// The importances of both children's children are computed before each choice, as the
+    /// four lanes of one evaluation: the choice between the two children then waits only on
+    /// importances computed a step earlier, and the next step's evaluation starts as soon as
+    /// the choice is known, so that two steps' square roots are in flight at once instead of
+    /// each step waiting on its own (the descent is bound by that latency, not by the
+    /// arithmetic, which lanes that would otherwise repeat a pair take for free).
     #[inline(always)]
     fn descend(
         &self,
@@ -290,26 +365,30 @@ impl SamplingTree {
         p_root: f64,
         visited: &mut u64,
     ) -> Option<SampledLight> {
-        let (mut node, mut prob) = (&self.root, p_root);
-        while node.next & LEAF == 0 {
-            *visited += 2;
-            let [a, b] = self.importances(kind, node, p, n);
-            let sum = a + b;
-            if sum.is_nan() || sum <= 0.0 {
-                return None;
+        let (mut next, mut prob) = (self.root.next, p_root);
+        if next & LEAF == 0 {
+            let mut pair = &self.pairs[next as usize];
+            let mut w = weights(importances(kind, p, n, [pair; 2]), 0);
+            loop {
+                *visited += 2;
+                let below = [self.children(pair.next[0]), self.children(pair.next[1])];
+                let ahead = importances(kind, p, n, below);
+                let sum = w[0] + w[1];
+                if sum.is_nan() || sum <= 0.0 {
+                    return None;
+                }
+                let (child, pc);
+                (child, pc, u) = choose(w, u);
+                (next, prob) = (pair.next[child], prob * pc);
+                if next & LEAF != 0 {
+                    break;
+                }
+                (pair, w) = (below[child], weights(ahead, child));
             }
-            let (pa, pb) = (a / sum, b / sum);
-            let children = &self.pairs[node.next as usize];
-            if u < pa {
-                (node, prob, u) = (&children[0], prob * pa, u / pa);
-            } else {
-                (node, prob, u) = (&children[1], prob * pb, (u - pa) / pb);
-            }
-            u = u.clamp(0.0, ONE_MINUS_EPSILON);
         }
         Some(SampledLight {
             kind,
-            index: node.next & !LEAF,
+            index: next & !LEAF,
             p: prob,
         })
     }
@@ -385,24 +464,28 @@ impl BvhAt<'_> {
             let Some(tree) = tree.as_ref().filter(|_| ri > 0.0) else {
                 continue;
             };
-            let mut stack = vec![(tree.root, ri / self.total)];
-            while let Some((node, p)) = stack.pop() {
-                if node.next & LEAF != 0 {
+            let mut stack = vec![(tree.root.next, ri / self.total)];
+            while let Some((next, p)) = stack.pop() {
+                if next & LEAF != 0 {
                     lights.push(SampledLight {
                         kind: tree.kind,
-                        index: node.next & !LEAF,
+                        index: next & !LEAF,
                         p,
                     });
                     continue;
                 }
-                let [a, b] = tree.importances(tree.kind, &node, self.p, self.n);
-                let sum = a + b;
+                let pair = &tree.pairs[next as usize];
+                let w = weights(importances(tree.kind, self.p, self.n, [pair; 2]), 0);
+                let sum = w[0] + w[1];
                 if sum > 0.0 {
-                    let [ca, cb] = tree.pairs[node.next as usize];
+                    // The probabilities as `choose` gives them.
                     stack.extend(
-                        [(ca, p * (a / sum)), (cb, p * (b / sum))]
-                            .into_iter()
-                            .filter(|c| c.1 > 0.0),
+                        [
+                            (pair.next[0], p * (w[0] / sum)),
+                            (pair.next[1], p * (w[1] / sum)),
+                        ]
+                        .into_iter()
+                        .filter(|c| c.1 > 0.0),
                     );
                 } else {
                     dead += p;

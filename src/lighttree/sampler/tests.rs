@@ -156,3 +156,120 @@ fn descents_draw_each_light_with_the_probability_the_traversal_gives() {
     assert!((dead_count as f64 - dead * m as f64).abs() <= 2.0 * reached.len() as f64);
     assert!((p.iter().sum::<f64>() + dead - 1.0).abs() < 1e-12);
 }
+
+/// The importance as it was computed before the descent's importances were taken to SIMD
+/// lanes and fractions (commit 9f4e4b0): unit directions by division, five square roots,
+/// from the tree's node itself. The reference the present form must agree with.
+fn reference_importance(kind: LightKind, p: Vec3, n: Vec3, node: &Node) -> f64 {
+    let sin_of = |c: f32| (1.0 - c * c).max(0.0).sqrt();
+    let cos_sub =
+        |sa: f32, ca: f32, sb: f32, cb: f32| if ca > cb { 1.0 } else { ca * cb + sa * sb };
+    let sin_sub =
+        |sa: f32, ca: f32, sb: f32, cb: f32| if ca > cb { 0.0 } else { sa * cb - ca * sb };
+    let intensity = luminance(node.intensity).max(0.0) as f64;
+    if intensity == 0.0 {
+        return 0.0;
+    }
+    let centre = node.bbox.centre();
+    let r2 = 0.25 * node.bbox.diagonal_squared();
+    let toward = match kind {
+        LightKind::Directional => -centre,
+        LightKind::Omni | LightKind::Oriented => centre - p,
+    };
+    let length2 = toward.length_squared();
+    let r2p = r2 * (1.0 + SPHERE_PAD);
+    let (sin_b, cos_b) = if r2p == 0.0 {
+        (0.0, 1.0)
+    } else if length2 > r2p {
+        ((r2p / length2).sqrt(), (1.0 - r2p / length2).sqrt())
+    } else {
+        (0.0, -1.0)
+    };
+    let wi = if length2 > 0.0 {
+        toward / length2.sqrt()
+    } else {
+        Vec3::ZERO
+    };
+    let cos_i = n.dot(wi);
+    let cos_i = cos_sub(sin_of(cos_i), cos_i, sin_b, cos_b);
+    if cos_i <= 0.0 {
+        return 0.0;
+    }
+    let emitter = if kind == LightKind::Oriented {
+        let (sin_o, cos_o) = node.cone.half_angle.sin_cos();
+        let cos_w = node.cone.axis.dot(-wi);
+        let sin_w = sin_of(cos_w);
+        let cos_x = cos_sub(sin_w, cos_w, sin_o, cos_o);
+        let sin_x = sin_sub(sin_w, cos_w, sin_o, cos_o);
+        let cos_p = cos_sub(sin_x, cos_x, sin_b, cos_b);
+        if cos_p <= 0.0 {
+            return 0.0;
+        }
+        cos_p as f64
+    } else {
+        1.0
+    };
+    let d2 = match kind {
+        LightKind::Directional => 1.0,
+        _ => (length2.max(r2.max(node.clamp_distance_squared)) as f64).max(f64::MIN_POSITIVE),
+    };
+    intensity * emitter * cos_i as f64 / d2
+}
+
+#[test]
+fn the_importance_is_zero_only_where_the_reference_is_and_agrees_with_it() {
+    let mut rng = Rng::new(5, Stream::Camera, &[0x1d]);
+    let mut f = || rng.next_f32();
+    let v = |f: &mut dyn FnMut() -> f32| Vec3::new(f(), f(), f()) - 0.5;
+    let (mut positive, mut far_off) = (0, 0);
+    let cases = 200_000;
+    for case in 0..cases {
+        let kind = [LightKind::Omni, LightKind::Oriented, LightKind::Directional][case % 3];
+        // Boxes from points to wide, cones from a direction to the sphere, receivers near,
+        // far and inside; sometimes no clamp distance, sometimes a point cluster.
+        let scale = 10f32.powf(4.0 * f() - 2.0);
+        let a = v(&mut f) * 4.0;
+        let b = if f() < 0.1 { a } else { a + v(&mut f) * scale };
+        let axis = v(&mut f).normalize_or(Vec3::Z);
+        let node = Node {
+            intensity: Vec3::new(f(), f(), f()) * 10f32.powf(6.0 * f() - 3.0),
+            bbox: Aabb::point(a).union(Aabb::point(b)),
+            cone: Cone {
+                axis,
+                half_angle: std::f32::consts::PI * f() * f(),
+            },
+            children: None,
+            clamp_distance_squared: if f() < 0.5 { 0.0 } else { f() * f() },
+        };
+        let p = if f() < 0.1 {
+            (a + b) * 0.5
+        } else {
+            v(&mut f) * 8.0
+        };
+        let n = v(&mut f).normalize_or(Vec3::Y);
+        let reference = reference_importance(kind, p, n, &node);
+        let imp = importance(kind, p, n, &SamplingNode::new(kind, &node, LEAF));
+        assert!(imp.is_finite() && imp >= 0.0, "case {case}: {imp}");
+        // Unbiasedness: no cluster the reference gives a chance loses it.
+        assert!(
+            reference == 0.0 || imp > 0.0,
+            "case {case}: {kind:?} {node:?} at ({p}, {n}): reference {reference}, importance 0"
+        );
+        if reference > 0.0 {
+            positive += 1;
+            if (imp / reference - 1.0).abs() > 1e-3 {
+                far_off += 1;
+            }
+        }
+    }
+    // The same formula rounded otherwise: apart from the grazing cases where a lowered
+    // cosine cancels to nearly 0, the same values.
+    assert!(
+        positive > cases / 4,
+        "{positive} cases of positive importance"
+    );
+    assert!(
+        far_off * 1000 < positive,
+        "{far_off} of {positive} differ by more than 0.1%"
+    );
+}
