@@ -68,13 +68,7 @@ fn main() {
         Scene::load(&root.join("scenes/motion-blur/scene.toml")).expect("the motion scene loads")
     };
     let fog = || Scene::load(&root.join("scenes/fog/scene.toml")).expect("the fog scene loads");
-    let sized = |mut scene: Scene, spp: u32| {
-        let aspect = scene.film.height as f32 / scene.film.width as f32;
-        scene.film.width = width;
-        scene.film.height = ((width as f32 * aspect).round() as u32).max(1);
-        scene.film.spp = spp;
-        scene
-    };
+    let sized = |scene: Scene, spp: u32| common::resized(scene, width, spp);
     let default_cut = CutSettings {
         threshold: 0.02,
         max_cut: 1000,

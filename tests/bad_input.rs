@@ -254,6 +254,18 @@ fn bad_command_line_values_are_usage_errors() {
         "--max-cut",
         "0",
     ]);
+    let err = fails(&[
+        "render",
+        &s,
+        "-o",
+        out,
+        "--method",
+        "reconstruction",
+        "--spacing",
+        "0",
+    ]);
+    assert!(err.contains("--spacing"), "{err}");
+    fails(&["render", &s, "-o", out, "--spacing", "1025"]);
     fails(&["render", &s, "-o", out, "--aov", "depth=x.png"]);
     let err = fails(&[
         "render",
@@ -274,6 +286,16 @@ fn bad_command_line_values_are_usage_errors() {
     let err = render(&dir, &s);
     assert!(
         err.contains(&format!("{s}:22:")) && err.contains("threshold"),
+        "{err}"
+    );
+    let s = scene(
+        &dir,
+        "[render]\nmethod = \"reconstruction\"\nspacing = 5000\n",
+        None,
+    );
+    let err = render(&dir, &s);
+    assert!(
+        err.contains(&format!("{s}:22:")) && err.contains("spacing"),
         "{err}"
     );
 }

@@ -30,6 +30,8 @@ fn bench_writes_the_table_the_json_and_a_plot() {
         "lightcuts 0.1",
         "mdlc 0.002",
         "mdlc 0.05",
+        "reconstruction 0.005",
+        "reconstruction 0.05",
         "power 1",
         "power 256",
         "light-bvh 64",
@@ -44,6 +46,7 @@ fn bench_writes_the_table_the_json_and_a_plot() {
     // Lightcuts at 0.02 against each baseline.
     for method in [
         "mdlc",
+        "reconstruction",
         "power",
         "light-bvh",
         "ward91",
@@ -60,7 +63,7 @@ fn bench_writes_the_table_the_json_and_a_plot() {
     assert_eq!(scene["pixels"], 60);
     assert_eq!(scene["lights"], 4608);
     let rows = scene["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 40);
+    assert_eq!(rows.len(), 44);
     let rmse = |label: &str| {
         rows.iter()
             .find(|r| r["label"] == label)
@@ -71,11 +74,12 @@ fn bench_writes_the_table_the_json_and_a_plot() {
     // Errors shrink with effort: a tighter threshold, more samples.
     assert!(rmse("lightcuts 0.005") <= rmse("lightcuts 0.1"));
     assert!(rmse("mdlc 0.002") <= rmse("mdlc 0.05"));
+    assert!(rmse("reconstruction 0.005") <= rmse("reconstruction 0.05"));
     assert!(rmse("power 256") < rmse("power 1"));
     assert!(rmse("light-bvh 64") < rmse("light-bvh 1"));
     assert!(rmse("fernandez02 256") < rmse("fernandez02 4"));
     assert!(rmse("donikian06 256") < rmse("donikian06 4"));
-    assert_eq!(scene["lightcuts_002_versus"].as_array().unwrap().len(), 7);
+    assert_eq!(scene["lightcuts_002_versus"].as_array().unwrap().len(), 8);
     // Brute force's shadow rays: every light that can contribute, under 4,608 per eye ray.
     let brute = scene["brute_shadow_rays_per_eye_ray"].as_f64().unwrap();
     assert!(brute > 1000.0 && brute <= 4608.0, "{brute}");

@@ -211,9 +211,10 @@ fn bad_shutters_and_motions_name_the_key() {
         + "\n[indirect]\nvpls = 100\n";
     let err = fails(&dir, &indirect, &[]);
     assert!(err.contains("[indirect]"), "{err}");
-    // The region baselines trace eye rays of their own, without times.
+    // The region baselines trace eye rays of their own, without times, and reconstruction
+    // cuts' image samples are at time 0.
     let moving = scene_text(4, "shutter = [0.0, 1.0]", "translate_end = [1.0, 0.0, 0.0]");
-    for method in ["swz94", "fernandez02", "donikian06"] {
+    for method in ["swz94", "fernandez02", "donikian06", "reconstruction"] {
         let err = fails(&dir, &moving, &["--method", method]);
         assert!(err.contains(method) && err.contains("motion"), "{err}");
     }

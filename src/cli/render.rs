@@ -94,6 +94,10 @@ pub struct RenderArgs {
     /// unoccluded total, overriding `[render] ward_fraction`.
     #[arg(long, value_name = "F", value_parser = finite_f32)]
     pub ward_fraction: Option<f32>,
+    /// reconstruction: pixels between the image samples that get full cuts, overriding
+    /// `[render] spacing`.
+    #[arg(long, value_name = "PIXELS", value_parser = whole::<u32>)]
+    pub spacing: Option<u32>,
     /// Write an extra picture: `cut-size=FILE.png` (false colour of each pixel's mean cut
     /// size, with its scale).
     #[arg(long, value_name = "NAME=FILE.png", value_parser = parse_aov)]
@@ -300,6 +304,7 @@ fn settings(scene: &Scene, args: &RenderArgs) -> Result<(Settings, MethodSetting
     settings.max_cut.flag(args.max_cut.map(i64::from));
     settings.samples.flag(args.samples.map(i64::from));
     settings.ward_fraction.flag(args.ward_fraction);
+    settings.spacing.flag(args.spacing.map(i64::from));
     let integrator = settings.resolve()?;
     Ok((settings, integrator))
 }
@@ -401,6 +406,7 @@ fn stats(
         max_cut: settings.max_cut.value as u32,
         samples: settings.samples.value as u32,
         ward_fraction: settings.ward_fraction.value,
+        spacing: settings.spacing.value as u32,
         embree: crate::embree::EMBREE_MAJOR,
         triangles: prepared.scene.geometry.triangles.len(),
         lights: prepared.lights.counts(),
@@ -424,6 +430,8 @@ fn stats(
         gather_points_per_pixel: c.shading_points as f64 / c.pixels.max(1) as f64,
         shadow_rays_per_pixel: c.shadow_rays as f64 / c.pixels.max(1) as f64,
         nodes_visited_per_pixel: c.nodes_visited as f64 / c.pixels.max(1) as f64,
+        image_samples: c.image_samples,
+        interpolated_fraction: c.interpolated as f64 / c.shading_points.max(1) as f64,
         seconds: Seconds {
             load: load_seconds,
             lights: prepared.lights_seconds,
@@ -532,6 +540,10 @@ fn settings_words(integrator: &MethodSettings, seed: u64, spp: u32) -> String {
         MethodSettings::Swz94 { samples } => format!("method=swz94 samples={samples}"),
         MethodSettings::Fernandez02 { samples } => format!("method=fernandez02 samples={samples}"),
         MethodSettings::Donikian06 { samples } => format!("method=donikian06 samples={samples}"),
+        MethodSettings::Reconstruction { cut, spacing } => format!(
+            "method=reconstruction threshold={} max_cut={} spacing={spacing}",
+            cut.threshold, cut.max_cut
+        ),
     };
     format!(
         "{method} seed={seed} spp={spp} embree={}",

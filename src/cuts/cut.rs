@@ -6,7 +6,7 @@ use std::collections::BinaryHeap;
 use glam::Vec3;
 
 use super::packed::{PackedNode, PackedTrees};
-use super::pending::{NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
+use super::pending::{KNOWN_VISIBLE, NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
 use super::point::PointReceiver;
 use crate::color::luminance;
 use crate::embree::ShadowRay;
@@ -33,6 +33,72 @@ pub struct CutStats {
 /// luminance of the M * G that VPL clamping took from it, and its shadow ray.
 pub type Term = (Vec3, f32, ShadowRay);
 
+/// What a cut knows of a new cluster's visibility before any shadow ray: reconstruction
+/// cuts (Walter et al. 2005, section 5) take it from the cuts of neighbouring image samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Known {
+    /// Nothing: its representative's shadow ray decides, as in Lightcuts.
+    Unknown,
+    /// Visible: its estimate counts without a shadow ray.
+    Visible,
+    /// Blocked: it contributes nothing and is not refined.
+    Blocked,
+}
+
+/// The end of a cluster the cut made ([`CutObserver::finished`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fate {
+    /// Refined into its children.
+    Refined,
+    /// In the final cut, its representative visible.
+    Visible,
+    /// In the final cut, its representative blocked.
+    Blocked,
+    /// In the final cut with nothing traced: its representative's M * G is exactly zero
+    /// (or it was known blocked), so visibility was never asked.
+    Untested,
+}
+
+/// A cluster the cut made, in the order made (its index is its slot).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Made {
+    /// Which tree, in [`LightKind`] order.
+    pub tree: u8,
+    /// The node.
+    pub node: u32,
+    /// The slot of the cluster it was made by refining, `None` for a tree's root.
+    pub parent: Option<u32>,
+    /// What became of it.
+    pub fate: Fate,
+}
+
+/// Watches a cut being selected: asked what is known of each cluster as it is made, and
+/// told at the end what became of every cluster. [`TraceAll`] knows nothing and keeps
+/// nothing: plain Lightcuts.
+pub trait CutObserver {
+    /// Cluster `slot` (made in this order, from 0), of node `node` of tree `tree`, made by
+    /// refining cluster `parent` (`None` for a tree's root): what is known of its
+    /// visibility.
+    fn known(&mut self, slot: u32, parent: Option<u32>, tree: usize, node: u32) -> Known;
+
+    /// Whether [`CutObserver::finished`] wants the clusters (making the list costs a pass
+    /// over them).
+    const RECORDS: bool = false;
+
+    /// Every cluster made, in slot order, once the cut is final.
+    fn finished(&mut self, _made: &mut dyn Iterator<Item = Made>) {}
+}
+
+/// Knows nothing of visibility and records nothing.
+pub struct TraceAll;
+
+impl CutObserver for TraceAll {
+    #[inline(always)]
+    fn known(&mut self, _: u32, _: Option<u32>, _: usize, _: u32) -> Known {
+        Known::Unknown
+    }
+}
+
 /// A cluster of the cut.
 #[derive(Clone, Copy, Debug)]
 struct Cluster {
@@ -55,7 +121,12 @@ struct Cluster {
     children: [u32; 2],
     /// Where their records are ([`PackedNode::pair`]).
     pair: u32,
+    /// The slot of the cluster it refines, [`NO_PARENT`] for a root.
+    parent: u32,
 }
+
+/// [`Cluster::parent`] of a tree's root.
+const NO_PARENT: u32 = u32::MAX;
 
 /// A cut's working memory, kept per thread between shading points so that the steady state
 /// allocates nothing.
@@ -116,8 +187,28 @@ pub fn select_cut(
     receiver: &PointReceiver,
     settings: CutSettings,
     set: usize,
+    term: impl FnMut(LightKind, u32) -> Option<Term>,
+    trace: impl FnMut(&[ShadowRay], &mut [bool]),
+) -> (Vec3, CutStats) {
+    select_cut_observed(trees, receiver, settings, set, term, trace, &mut TraceAll)
+}
+
+/// [`select_cut`], asking `observer` what is known of each cluster's visibility as it is
+/// made and telling it what became of them.
+///
+/// A cluster known visible counts its estimate without a shadow ray; one known blocked
+/// counts nothing and is not refined. A child that keeps its parent's representative
+/// keeps its shadow ray too (the answer for that light, once traced) unless it is known
+/// blocked, or known visible while the ray is pending. With nothing known, this is
+/// [`select_cut`], bit for bit.
+pub fn select_cut_observed<O: CutObserver>(
+    trees: &PackedTrees,
+    receiver: &PointReceiver,
+    settings: CutSettings,
+    set: usize,
     mut term: impl FnMut(LightKind, u32) -> Option<Term>,
     mut trace: impl FnMut(&[ShadowRay], &mut [bool]),
+    observer: &mut O,
 ) -> (Vec3, CutStats) {
     let mut stats = CutStats::default();
     SCRATCH.with_borrow_mut(|s| {
@@ -127,28 +218,40 @@ pub fn select_cut(
         s.rays.clear();
         let mut total = Vec3::ZERO;
         // Makes the cluster of `node` (tree `t`, its packed record `n` and bound `bound`),
-        // with the representative of its parent when it keeps it, and adds its estimate to
-        // `total`.
+        // refining the cluster in slot `parent` ([`NO_PARENT`] for a root), with the
+        // representative of its parent when it keeps it, and adds its estimate to `total`.
         let mut visit = |s: &mut Scratch,
                          t: usize,
                          node: u32,
                          n: &PackedNode,
                          bound: f32,
                          shared: Option<(Vec3, f32, u32)>,
+                         parent: u32,
                          total: &mut Vec3| {
             let tree = trees.by_kind[t]
                 .as_ref()
                 .expect("clusters come from existing trees");
             let slot = s.clusters.len() as u32;
-            let (rep_mg, rep_clamped, ray) = shared.unwrap_or_else(|| {
-                match term(tree.kind(), tree.tree.representative(node, set)) {
-                    Some((mg, clamped, r)) => (mg, clamped, s.rays.push(r, slot)),
-                    None => (Vec3::ZERO, 0.0, NO_RAY),
+            let known = observer.known(slot, (parent != NO_PARENT).then_some(parent), t, node);
+            let (rep_mg, rep_clamped, ray) = match shared {
+                _ if known == Known::Blocked => (Vec3::ZERO, 0.0, NO_RAY),
+                // Known visible, its parent's ray not yet traced: that ray is left to no
+                // one, and not traced.
+                Some((mg, clamped, ray)) if known == Known::Visible && s.rays.pending(ray) => {
+                    (mg, clamped, KNOWN_VISIBLE)
                 }
-            });
-            if shared.is_some() {
-                s.rays.hand_over(ray, slot);
-            }
+                Some(shared) => {
+                    s.rays.hand_over(shared.2, slot);
+                    shared
+                }
+                None => match term(tree.kind(), tree.tree.representative(node, set)) {
+                    Some((mg, clamped, r)) => match known {
+                        Known::Visible => (mg, clamped, KNOWN_VISIBLE),
+                        _ => (mg, clamped, s.rays.push(r, slot)),
+                    },
+                    None => (Vec3::ZERO, 0.0, NO_RAY),
+                },
+            };
             let c = Cluster {
                 rep_mg,
                 estimate: rep_mg * Vec3::from(n.intensity),
@@ -163,10 +266,11 @@ pub fn select_cut(
                 node,
                 children: n.children,
                 pair: n.pair,
+                parent,
             };
             *total += s.value(&c);
             s.clusters.push(c);
-            if bound > 0.0 {
+            if bound > 0.0 && known != Known::Blocked {
                 s.heap.push(heap_key(bound, slot));
             } else {
                 s.settled.push(slot);
@@ -190,7 +294,16 @@ pub fn select_cut(
             if let Some(tree) = tree {
                 let b = receiver.bound(tree.kind(), &tree.root);
                 if let Some(bound) = settle(&tree.root, b, &mut stats) {
-                    visit(s, t, tree.root_id, &tree.root, bound, None, &mut total);
+                    visit(
+                        s,
+                        t,
+                        tree.root_id,
+                        &tree.root,
+                        bound,
+                        None,
+                        NO_PARENT,
+                        &mut total,
+                    );
                 }
             }
         }
@@ -222,7 +335,7 @@ pub fn select_cut(
                     let Some(bound) = bound else { continue };
                     let shares = tree.tree.representative(child, set) == parent_light;
                     let shared = shares.then_some((parent.rep_mg, parent.rep_clamped, parent.ray));
-                    visit(s, t, child, n, bound, shared, &mut total);
+                    visit(s, t, child, n, bound, shared, heap_slot(top), &mut total);
                 }
             }
             // The estimates the blocked rays decide were counted as visible: take them out.
@@ -251,6 +364,29 @@ pub fn select_cut(
             if c.clamped != 0.0 && s.rays.visible(c.ray) {
                 stats.clamped += c.clamped;
             }
+        }
+        if O::RECORDS {
+            let mut in_cut = vec![false; s.clusters.len()];
+            for slot in s
+                .settled
+                .iter()
+                .copied()
+                .chain(s.heap.iter().map(|&k| heap_slot(k)))
+            {
+                in_cut[slot as usize] = true;
+            }
+            let rays = &s.rays;
+            observer.finished(&mut s.clusters.iter().zip(in_cut).map(|(c, in_cut)| Made {
+                tree: c.tree,
+                node: c.node,
+                parent: (c.parent != NO_PARENT).then_some(c.parent),
+                fate: match () {
+                    _ if !in_cut => Fate::Refined,
+                    _ if c.ray == NO_RAY => Fate::Untested,
+                    _ if rays.visible(c.ray) => Fate::Visible,
+                    _ => Fate::Blocked,
+                },
+            }));
         }
         (radiance, stats)
     })

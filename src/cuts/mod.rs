@@ -9,13 +9,17 @@ mod packed;
 mod pending;
 mod point;
 mod product;
+mod reconstruction;
 
 /// The cut's settings live with the other settings of a render, which the scene file holds.
 pub use crate::scene::CutSettings;
 pub use bounds::{
     ConeFrame, Receiver, cluster_bound, cos_bound, geometric_bound, material_bound, unit_box,
 };
-pub use cut::{CutStats, Term, select_cut};
+pub use cut::{
+    CutObserver, CutStats, Fate, Known, Made, Term, TraceAll, select_cut, select_cut_observed,
+};
 pub use packed::{LEAF, PackedNode, PackedTree, PackedTrees};
 pub use point::PointReceiver;
 pub use product::select_product_cut;
+pub use reconstruction::{MAX_NEIGHBOURS, NeighbourScratch, Neighbours, SampleCut, SampleRecorder};

@@ -10,6 +10,9 @@ use crate::embree::ShadowRay;
 
 /// A member's ray when its representative's M * G is exactly zero: no shadow ray.
 pub const NO_RAY: u32 = u32::MAX;
+/// A member's ray when its representative is known to be visible without one (a
+/// reconstruction cut's interpolated visibility).
+pub const KNOWN_VISIBLE: u32 = u32::MAX - 1;
 
 /// The shadow rays of a cut's representatives, in the order they were asked for.
 #[derive(Default)]
@@ -20,6 +23,10 @@ pub struct PendingRays {
     blocked: Vec<bool>,
     /// The member whose estimate each ray decides, or [`NO_RAY`].
     owners: Vec<u32>,
+    /// A batch's rays that still have an owner, when some do not.
+    batch: Vec<ShadowRay>,
+    /// Their answers.
+    batch_blocked: Vec<bool>,
 }
 
 impl PendingRays {
@@ -37,9 +44,10 @@ impl PendingRays {
         self.rays.len() as u32 - 1
     }
 
-    /// Member `owner` (a refined member's child) keeps ray `ray` (or [`NO_RAY`]).
+    /// Member `owner` (a refined member's child) keeps ray `ray` (or [`NO_RAY`] or
+    /// [`KNOWN_VISIBLE`]).
     pub fn hand_over(&mut self, ray: u32, owner: u32) {
-        if ray != NO_RAY {
+        if ray < KNOWN_VISIBLE {
             self.owners[ray as usize] = owner;
         }
     }
@@ -51,23 +59,34 @@ impl PendingRays {
 
     /// A member's estimate given `estimate`, its estimate if visible: 0 when its ray is
     /// known to be blocked or it has none, and as if visible while its ray is pending (an
-    /// upper estimate).
+    /// upper estimate) or when it is known visible.
     pub fn value(&self, ray: u32, estimate: Vec3) -> Vec3 {
         match self.blocked.get(ray as usize) {
             _ if ray == NO_RAY => Vec3::ZERO,
+            _ if ray == KNOWN_VISIBLE => estimate,
             Some(true) => Vec3::ZERO,
             _ => estimate,
         }
     }
 
-    /// Whether `ray` was traced and found unblocked.
-    pub fn visible(&self, ray: u32) -> bool {
-        ray != NO_RAY && !self.blocked[ray as usize]
+    /// Whether `ray` is a shadow ray not yet traced.
+    pub fn pending(&self, ray: u32) -> bool {
+        ray < KNOWN_VISIBLE && ray as usize >= self.blocked.len()
     }
 
-    /// Traces the pending rays as one batch with `trace`, calling `blocked(owner)` for the
-    /// owner of each ray found blocked (whose estimate was counted as visible); `false` if
-    /// nothing was pending.
+    /// Whether `ray` was traced and found unblocked, or is known visible.
+    pub fn visible(&self, ray: u32) -> bool {
+        ray == KNOWN_VISIBLE || (ray != NO_RAY && !self.blocked[ray as usize])
+    }
+
+    /// Traces the pending rays that still decide a member's estimate as one batch with
+    /// `trace`, calling `blocked(owner)` for the owner of each ray found blocked (whose
+    /// estimate was counted as visible); `false` if nothing was pending.
+    ///
+    /// A pending ray whose member was refined before the batch, its representative kept by
+    /// neither child, decides nothing and is not traced (the sequential algorithm would have
+    /// traced it, for an estimate that the refinement then took away); its answer stays
+    /// "unblocked", which nothing reads.
     pub fn trace(
         &mut self,
         trace: &mut impl FnMut(&[ShadowRay], &mut [bool]),
@@ -78,7 +97,27 @@ impl PendingRays {
             return false;
         }
         self.blocked.resize(self.rays.len(), false);
-        trace(&self.rays[traced..], &mut self.blocked[traced..]);
+        if self.owners[traced..].contains(&NO_RAY) {
+            self.batch.clear();
+            for (ray, &owner) in self.rays[traced..].iter().zip(&self.owners[traced..]) {
+                if owner != NO_RAY {
+                    self.batch.push(*ray);
+                }
+            }
+            self.batch_blocked.clear();
+            self.batch_blocked.resize(self.batch.len(), false);
+            if !self.batch.is_empty() {
+                trace(&self.batch, &mut self.batch_blocked);
+            }
+            let mut answers = self.batch_blocked.iter();
+            for ray in traced..self.rays.len() {
+                if self.owners[ray] != NO_RAY {
+                    self.blocked[ray] = *answers.next().expect("one answer per owned ray");
+                }
+            }
+        } else {
+            trace(&self.rays[traced..], &mut self.blocked[traced..]);
+        }
         for ray in traced..self.rays.len() {
             if self.blocked[ray] && self.owners[ray] != NO_RAY {
                 blocked(self.owners[ray]);

@@ -7,7 +7,7 @@ use glam::Vec3;
 use super::Counters;
 use super::integrator::{Integrator, SampleKey};
 use super::shading::ShadingPoint;
-use crate::cuts::{CutSettings, PackedTrees, select_cut};
+use crate::cuts::{CutObserver, CutSettings, PackedTrees, TraceAll, select_cut_observed};
 use crate::embree::{self, Tracing};
 use crate::lights::LightSet;
 use crate::lighttree::LightTrees;
@@ -46,11 +46,17 @@ impl<'a> Lightcuts<'a> {
     }
 }
 
-impl Integrator for Lightcuts<'_> {
-    fn radiance(&self, sp: &ShadingPoint, key: SampleKey, counters: &mut Counters) -> Vec3 {
-        // Each eye ray of a pixel has its own representatives, so that their errors average.
-        let set = key.sample as usize;
-        let (radiance, cut) = select_cut(
+impl Lightcuts<'_> {
+    /// The cut at `sp` with the trees' representative set `set`, `observer` watching it
+    /// ([`select_cut_observed`]), its work counted in `counters`.
+    pub fn cut(
+        &self,
+        sp: &ShadingPoint,
+        set: usize,
+        observer: &mut impl CutObserver,
+        counters: &mut Counters,
+    ) -> Vec3 {
+        let (radiance, cut) = select_cut_observed(
             &self.packed,
             &sp.point_receiver(),
             self.settings,
@@ -60,9 +66,17 @@ impl Integrator for Lightcuts<'_> {
                 counters.shadow_rays += rays.len() as u64;
                 self.rays.occluded_by(self.tracing, rays, blocked)
             },
+            observer,
         );
         counters.clamped_luminance += cut.clamped as f64;
         counters.record_cut(cut.size as u64, cut.nodes_visited as u64, cut.at_max_cut);
         radiance
+    }
+}
+
+impl Integrator for Lightcuts<'_> {
+    fn radiance(&self, sp: &ShadingPoint, key: SampleKey, counters: &mut Counters) -> Vec3 {
+        // Each eye ray of a pixel has its own representatives, so that their errors average.
+        self.cut(sp, key.sample as usize, &mut TraceAll, counters)
     }
 }

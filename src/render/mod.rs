@@ -1,6 +1,7 @@
 //! Rendering: eye rays over the selected pixels, in parallel chunks on rayon, each hit shaded
-//! by an integrator: brute force (the reference), Lightcuts, or one of the baselines it is
-//! measured against (`power`, `light-bvh`, `ward91`, `swz94`, `fernandez02`, `donikian06`).
+//! by an integrator: brute force (the reference), Lightcuts, its reconstruction cuts,
+//! multidimensional lightcuts, or one of the baselines they are measured against (`power`,
+//! `light-bvh`, `ward91`, `swz94`, `fernandez02`, `donikian06`).
 //! Every pixel's value depends only on the seed and the pixel, never on the thread that
 //! rendered it.
 
@@ -16,6 +17,7 @@ mod mdlc;
 mod power;
 mod prepared;
 mod prepared_file;
+mod reconstruction;
 mod sensor;
 mod shading;
 mod stats;
@@ -42,6 +44,7 @@ pub use prepared_file::{
     FORMAT_VERSION, MAGIC, PreparedHeader, layout_probe, read_prepared, representative_sets,
     write_prepared,
 };
+pub use reconstruction::Reconstruction;
 pub use sensor::{SensorSample, eye_rays};
 pub use shading::{LightTerm, ShadingPoint, intensity};
 pub use stats::{Counters, IndirectReport, RenderStats, Seconds};
@@ -365,6 +368,19 @@ fn integrator<'a>(
             &prepared.rays,
             samples,
             seed,
+        ))),
+        MethodSettings::Reconstruction { cut, spacing } => Box::new(PerPoint(Reconstruction::new(
+            Lightcuts::new(
+                &prepared.lights,
+                prepared.trees(),
+                &prepared.rays,
+                cut,
+                options.tracing,
+            ),
+            &prepared.scene,
+            &prepared.rays,
+            prepared.scene.camera(),
+            spacing,
         ))),
         MethodSettings::Donikian06 { samples } => Box::new(Donikian06::new(
             &prepared.scene,

@@ -32,6 +32,12 @@ pub struct Counters {
     pub reflected_luminance: f64,
     /// Luminance that VPL clamping took from it.
     pub clamped_luminance: f64,
+    /// Reconstruction cuts: the image samples' full cuts (their shadow rays are counted in
+    /// `shadow_rays`, their cuts are not among `cuts`).
+    pub image_samples: u64,
+    /// Reconstruction cuts: shading points whose cut took visibility from image samples
+    /// (the others fell back to a full cut).
+    pub interpolated: u64,
 }
 
 impl Counters {
@@ -58,6 +64,8 @@ impl std::ops::AddAssign for Counters {
         self.nodes_visited += o.nodes_visited;
         self.reflected_luminance += o.reflected_luminance;
         self.clamped_luminance += o.clamped_luminance;
+        self.image_samples += o.image_samples;
+        self.interpolated += o.interpolated;
     }
 }
 
@@ -117,6 +125,8 @@ pub struct RenderStats {
     pub samples: u32,
     /// ward91's fraction of the unoccluded total left untested.
     pub ward_fraction: f32,
+    /// Reconstruction cuts' sample spacing, pixels (as given, whatever the method).
+    pub spacing: u32,
     /// Embree major version.
     pub embree: u32,
     /// Triangles in the scene.
@@ -161,6 +171,11 @@ pub struct RenderStats {
     pub shadow_rays_per_pixel: f64,
     /// Tree nodes (mdlc: product-graph nodes) evaluated per pixel.
     pub nodes_visited_per_pixel: f64,
+    /// Reconstruction cuts: full cuts at image samples.
+    pub image_samples: u64,
+    /// Reconstruction cuts: the share of shading points whose cut took visibility from
+    /// image samples instead of tracing it all.
+    pub interpolated_fraction: f64,
     /// Phase timings.
     pub seconds: Seconds,
 }

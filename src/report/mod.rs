@@ -8,7 +8,8 @@
 //! pixels give the error. Every method keys its random numbers by pixel, so the full frame's
 //! pixel is the pixel a subset render would give. A setting whose first run would take longer
 //! than `max_seconds` is timed on the subset instead and scaled, and says so (not swz94,
-//! fernandez02 or donikian06, whose per-tile work the scattered pixels do not share).
+//! fernandez02, donikian06 or reconstruction, whose per-tile work or image samples the
+//! scattered pixels do not share).
 
 mod output;
 mod plot;
@@ -26,7 +27,7 @@ use crate::image::{PixelSamples, compare};
 use crate::render::{Pixels, Prepared, RenderOptions, RenderOutput, Selection, render};
 use crate::scene::{Method, Scene, Settings};
 
-/// One method with its parameter: the threshold of lightcuts and mdlc, the samples per eye ray of
+/// One method with its parameter: the threshold of lightcuts, reconstruction and mdlc, the samples per eye ray of
 /// power, light-bvh and swz94 (sample points per region of fernandez02, light samples per
 /// pixel per pass of donikian06), the untested fraction of ward91; none for brute force.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -56,6 +57,7 @@ impl Setting {
         };
         add(Method::Lightcuts, &[0.005, 0.01, 0.02, 0.05, 0.1]);
         add(Method::Mdlc, &[0.002, 0.005, 0.01, 0.02, 0.05]);
+        add(Method::Reconstruction, &[0.005, 0.01, 0.02, 0.05]);
         add(
             Method::Power,
             &[1.0, 4.0, 16.0, 64.0, 256.0, 1024.0, 4096.0],
@@ -83,7 +85,9 @@ impl Setting {
         };
         if let Some(v) = self.value {
             match self.method {
-                Method::Lightcuts | Method::Mdlc => settings.threshold.flag(Some(v as f32)),
+                Method::Lightcuts | Method::Mdlc | Method::Reconstruction => {
+                    settings.threshold.flag(Some(v as f32))
+                }
                 Method::Power
                 | Method::LightBvh
                 | Method::Swz94
@@ -223,12 +227,13 @@ pub fn run_scene(
         // setting too slow for the full frame.
         let sub = render(&prepared, &setting.options(seed, config.threads, subset))?;
         let predicted = sub.seconds * frame / pixels.max(1) as f64;
-        // swz94, fernandez02 and donikian06 pay for work per tile, which scattered pixels do
-        // not share: their time on them does not predict their time on the frame, so they
-        // are always timed there.
+        // swz94, fernandez02 and donikian06 pay for work per tile, and reconstruction for
+        // image samples shared by the pixels around them, which scattered pixels do not
+        // share: their time on them does not predict their time on the frame, so they are
+        // always timed there.
         let may_scale = !matches!(
             setting.method,
-            Method::Swz94 | Method::Fernandez02 | Method::Donikian06
+            Method::Swz94 | Method::Fernandez02 | Method::Donikian06 | Method::Reconstruction
         );
         let (seconds, scaled, values, rays) = if may_scale && predicted > config.max_seconds {
             let rays = rays_per_eye_ray(&sub);

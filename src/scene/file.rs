@@ -373,6 +373,9 @@ pub struct RenderSection {
     /// this.
     #[serde(default = "default_ward_fraction")]
     pub ward_fraction: Spanned<f32>,
+    /// reconstruction: pixels between the image samples that get full cuts.
+    #[serde(default = "default_spacing")]
+    pub spacing: Spanned<i64>,
 }
 
 fn default_threshold() -> Spanned<f32> {
@@ -391,6 +394,10 @@ fn default_ward_fraction() -> Spanned<f32> {
     Spanned::new(0..0, 0.1)
 }
 
+fn default_spacing() -> Spanned<i64> {
+    Spanned::new(0..0, 4)
+}
+
 fn default_seed() -> u64 {
     1
 }
@@ -404,6 +411,7 @@ impl Default for RenderSection {
             max_cut: default_max_cut(),
             samples: default_samples(),
             ward_fraction: default_ward_fraction(),
+            spacing: default_spacing(),
         }
     }
 }

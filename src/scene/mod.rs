@@ -227,7 +227,9 @@ impl Scene {
             method,
             Method::Swz94 | Method::Fernandez02 | Method::Donikian06
         );
-        let what = if own_rays && self.geometry.moves() {
+        // Reconstruction cuts' image samples are at shutter time 0: another time's
+        // visibility is another scene's.
+        let what = if (own_rays || method == Method::Reconstruction) && self.geometry.moves() {
             "motion blur (moving meshes with an open shutter)"
         } else if (own_rays || method == Method::LightBvh) && self.medium.is_some() {
             "a participating medium"

@@ -62,11 +62,15 @@ pub enum Method {
     /// Donikian et al. (2006): iterative adaptive sampling per image block.
     #[serde(rename = "donikian06")]
     Donikian06,
+    /// Lightcuts' reconstruction cuts (Walter et al. 2005, section 5): full cuts at sparse
+    /// image samples, the other eye rays' cuts taking visibility from them.
+    #[serde(rename = "reconstruction")]
+    Reconstruction,
 }
 
 impl Method {
     /// Every method, in the order the documentation lists them.
-    pub const ALL: [Method; 9] = [
+    pub const ALL: [Method; 10] = [
         Method::Brute,
         Method::Lightcuts,
         Method::Mdlc,
@@ -76,6 +80,7 @@ impl Method {
         Method::Swz94,
         Method::Fernandez02,
         Method::Donikian06,
+        Method::Reconstruction,
     ];
 
     /// The name used in scene files, the CLI and the stats.
@@ -90,6 +95,7 @@ impl Method {
             Method::Swz94 => "swz94",
             Method::Fernandez02 => "fernandez02",
             Method::Donikian06 => "donikian06",
+            Method::Reconstruction => "reconstruction",
         }
     }
 
@@ -110,7 +116,10 @@ impl Method {
     /// Whether the method needs the light trees (built before rendering, so that their time
     /// is not counted as render time).
     pub fn uses_trees(self) -> bool {
-        matches!(self, Method::Lightcuts | Method::Mdlc | Method::LightBvh)
+        matches!(
+            self,
+            Method::Lightcuts | Method::Mdlc | Method::LightBvh | Method::Reconstruction
+        )
     }
 }
 
@@ -176,6 +185,8 @@ pub struct Settings {
     pub samples: Given<i64>,
     /// Ward91: the untested share of the unoccluded total.
     pub ward_fraction: Given<f32>,
+    /// Reconstruction: pixels between the image samples that get full cuts.
+    pub spacing: Given<i64>,
 }
 
 impl Default for Settings {
@@ -187,6 +198,7 @@ impl Default for Settings {
             max_cut: Given::default_value(cut.max_cut as i64),
             samples: Given::default_value(DEFAULT_SAMPLES as i64),
             ward_fraction: Given::default_value(DEFAULT_WARD_FRACTION),
+            spacing: Given::default_value(DEFAULT_SPACING as i64),
         }
     }
 }
@@ -195,6 +207,10 @@ impl Default for Settings {
 pub const DEFAULT_SAMPLES: u32 = 16;
 /// Ward91's untested share unless told otherwise.
 pub const DEFAULT_WARD_FRACTION: f32 = 0.1;
+/// Reconstruction cuts' sample spacing, pixels, unless told otherwise.
+pub const DEFAULT_SPACING: u32 = 4;
+/// The largest spacing: beyond it the samples are too far apart to say anything of a pixel.
+pub const MAX_SPACING: u32 = 1024;
 
 /// An integrator with the settings it uses, checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -237,6 +253,13 @@ pub enum MethodSettings {
         /// Light samples per pixel per pass, at least 1.
         samples: u32,
     },
+    /// Reconstruction cuts.
+    Reconstruction {
+        /// The cuts' threshold and largest size, at the image samples and elsewhere.
+        cut: CutSettings,
+        /// Pixels between image samples (in x and in y), at least 1.
+        spacing: u32,
+    },
 }
 
 impl MethodSettings {
@@ -262,13 +285,16 @@ impl MethodSettings {
             MethodSettings::Swz94 { .. } => Method::Swz94,
             MethodSettings::Fernandez02 { .. } => Method::Fernandez02,
             MethodSettings::Donikian06 { .. } => Method::Donikian06,
+            MethodSettings::Reconstruction { .. } => Method::Reconstruction,
         }
     }
 
-    /// The cut settings of lightcuts and mdlc.
+    /// The cut settings of lightcuts, mdlc and reconstruction.
     pub fn cut(&self) -> Option<CutSettings> {
         match *self {
-            MethodSettings::Lightcuts(c) | MethodSettings::Mdlc(c) => Some(c),
+            MethodSettings::Lightcuts(c)
+            | MethodSettings::Mdlc(c)
+            | MethodSettings::Reconstruction { cut: c, .. } => Some(c),
             _ => None,
         }
     }
@@ -285,11 +311,15 @@ impl MethodSettings {
         }
     }
 
-    /// The same method with cut settings `cut` (lightcuts and mdlc; others unchanged).
+    /// The same method with cut settings `cut` (lightcuts, mdlc and reconstruction; others
+    /// unchanged).
     pub fn with_cut(self, cut: CutSettings) -> MethodSettings {
         match self {
             MethodSettings::Lightcuts(_) => MethodSettings::Lightcuts(cut),
             MethodSettings::Mdlc(_) => MethodSettings::Mdlc(cut),
+            MethodSettings::Reconstruction { spacing, .. } => {
+                MethodSettings::Reconstruction { cut, spacing }
+            }
             other => other,
         }
     }
@@ -325,6 +355,12 @@ impl Settings {
                     .ok_or("must be a number in [0, 1]")
             },
         )?;
+        let spacing = check(&self.spacing, "spacing", "spacing", |&s| {
+            u32::try_from(s)
+                .ok()
+                .filter(|s| (1..=MAX_SPACING).contains(s))
+                .ok_or("must be a whole number from 1 to 1024")
+        })?;
         let cut = CutSettings { threshold, max_cut };
         Ok(match self.method {
             Method::Brute => MethodSettings::Brute,
@@ -336,6 +372,7 @@ impl Settings {
             Method::Swz94 => MethodSettings::Swz94 { samples },
             Method::Fernandez02 => MethodSettings::Fernandez02 { samples },
             Method::Donikian06 => MethodSettings::Donikian06 { samples },
+            Method::Reconstruction => MethodSettings::Reconstruction { cut, spacing },
         })
     }
 }

@@ -289,3 +289,17 @@ pub fn full_frame_pixels(
         lightcuts::render::Pixels::Samples(_) => unreachable!("a full frame is an image"),
     }
 }
+
+/// `scene` at `width` pixels across (its aspect kept) and `spp` eye rays per pixel: the
+/// benchmarks' frame.
+pub fn resized(
+    mut scene: lightcuts::scene::Scene,
+    width: u32,
+    spp: u32,
+) -> lightcuts::scene::Scene {
+    let aspect = scene.film.height as f32 / scene.film.width as f32;
+    scene.film.width = width;
+    scene.film.height = ((width as f32 * aspect).round() as u32).max(1);
+    scene.film.spp = spp;
+    scene
+}

@@ -101,6 +101,7 @@ impl Scene {
             max_cut: given(path, &text, &r.max_cut),
             samples: given(path, &text, &r.samples),
             ward_fraction: given(path, &text, &r.ward_fraction),
+            spacing: given(path, &text, &r.spacing),
         };
         let environment = match &file.environment {
             None => None,
