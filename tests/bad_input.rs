@@ -1,5 +1,8 @@
 //! Bad input of every class reaches the user as exit code 2 and a message naming the file (and
 //! the line, where the input has lines), never as a panic.
+//!
+//! Why one file of about 800 lines: it is the catalogue of what the renderer refuses, one
+//! test per class of input, and a reader looking for whether a mistake is caught looks here.
 
 mod common;
 

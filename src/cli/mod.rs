@@ -6,6 +6,7 @@ mod compare;
 mod generate;
 mod merge;
 mod prepare;
+mod progress;
 mod render;
 mod values;
 

@@ -1,12 +1,11 @@
 //! `lightcuts render SCENE -o OUT`.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use clap::Args;
 
+use super::progress::Progress;
 use super::values::{finite_f32, whole};
 use crate::embree::Tracing;
 use crate::error::{Error, Result};
@@ -441,79 +440,6 @@ fn stats(
             shadow_rays: output.shadow_ray_seconds,
             total: start.elapsed().as_secs_f64(),
         },
-    }
-}
-
-/// Progress on stderr: a bar on a terminal; elsewhere (a batch job's log) a line at every
-/// tenth of the pixels after the first second, with the time so far and the time left at
-/// that rate.
-enum Progress {
-    Hidden,
-    Bar(indicatif::ProgressBar),
-    Lines {
-        name: String,
-        total: u64,
-        done: AtomicU64,
-        tenths: AtomicU64,
-        start: Instant,
-    },
-}
-
-impl Progress {
-    fn new(wanted: bool, output: &Path, total: usize) -> Progress {
-        if !wanted {
-            return Progress::Hidden;
-        }
-        if !std::io::stderr().is_terminal() {
-            return Progress::Lines {
-                name: output.display().to_string(),
-                total: total as u64,
-                done: AtomicU64::new(0),
-                tenths: AtomicU64::new(0),
-                start: Instant::now(),
-            };
-        }
-        let bar = indicatif::ProgressBar::new(total as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{bar:40} {percent:>3}% {pos}/{len} px, {elapsed} elapsed, ETA {eta}",
-        ) {
-            bar.set_style(style);
-        }
-        Progress::Bar(bar)
-    }
-
-    /// `n` more pixels done (called from the rendering threads).
-    fn advance(&self, n: u64) {
-        match self {
-            Progress::Hidden => {}
-            Progress::Bar(bar) => bar.inc(n),
-            Progress::Lines {
-                name,
-                total,
-                done,
-                tenths,
-                start,
-            } => {
-                let done = done.fetch_add(n, Ordering::Relaxed) + n;
-                let reached = done * 10 / (*total).max(1);
-                // Only the thread that moves the count past a tenth prints it, and not in
-                // the first second: a quick render's log stays one line.
-                let elapsed = start.elapsed().as_secs_f64();
-                if tenths.fetch_max(reached, Ordering::Relaxed) < reached && elapsed >= 1.0 {
-                    let left = elapsed * (*total - done.min(*total)) as f64 / done as f64;
-                    eprintln!(
-                        "{name}: {:>3}% {done}/{total} px, {elapsed:.1} s elapsed, {left:.1} s left",
-                        reached * 10
-                    );
-                }
-            }
-        }
-    }
-
-    fn finish(&self) {
-        if let Progress::Bar(bar) = self {
-            bar.finish_and_clear();
-        }
     }
 }
 
