@@ -10,7 +10,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use lightcuts::image::{PixelSamples, compare, relative_errors};
+use lightcuts::image::PixelSamples;
 use lightcuts::render::{Prepared, RenderOptions, Selection, render};
 use lightcuts::scene::{Method, Settings};
 
@@ -39,13 +39,13 @@ fn main() {
     for method in [Method::Fernandez02, Method::Donikian06, Method::Power] {
         for samples in [4, 16, 64, 256] {
             let (pixels, seconds, rays) = run(&prepared, method, samples);
-            let (rmse, mean, median) = errors(&reference, &pixels);
+            let e = common::errors(&reference, &pixels);
             println!(
                 "| {} | {samples} | {seconds:.2} | {rays:.0} | {:.2}% | {:.2}% | {:.2}% |",
                 method.name(),
-                100.0 * rmse,
-                100.0 * mean,
-                100.0 * median
+                100.0 * e.rmse,
+                100.0 * e.mean,
+                100.0 * e.median
             );
         }
     }
@@ -66,19 +66,5 @@ fn run(prepared: &Prepared, method: Method, samples: u32) -> (PixelSamples, f64,
         out.pixels.into_samples(),
         out.seconds,
         c.shadow_rays as f64 / c.eye_rays.max(1) as f64,
-    )
-}
-
-/// Relative RMSE, mean and median relative error of `test` against `reference`.
-fn errors(reference: &PixelSamples, test: &PixelSamples) -> (f64, f64, f64) {
-    let rmse = compare(reference, test, 0.02)
-        .expect("same pixels")
-        .relative_rmse;
-    let mut e = relative_errors(reference, test).expect("same pixels");
-    e.sort_by(f64::total_cmp);
-    (
-        rmse,
-        e.iter().sum::<f64>() / e.len().max(1) as f64,
-        e[e.len() / 2],
     )
 }

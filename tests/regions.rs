@@ -5,8 +5,8 @@
 
 mod common;
 
-use common::{cornell, room};
-use lightcuts::image::{PixelSamples, compare, relative_errors};
+use common::{Errors, cornell, room};
+use lightcuts::image::PixelSamples;
 use lightcuts::render::{Prepared, RenderOptions, RenderOutput, Selection, render};
 use lightcuts::scene::{Method, Settings};
 
@@ -24,15 +24,6 @@ fn run(prepared: &Prepared, method: Method, samples: u32, threads: usize) -> Ren
     render(prepared, &options).expect("render")
 }
 
-/// The error of a render against the reference, over pixels: relative RMSE, mean and
-/// median relative error.
-#[derive(Clone, Copy, Debug)]
-struct Errors {
-    rmse: f64,
-    mean: f64,
-    median: f64,
-}
-
 /// The errors of `method` at each of `samples`.
 fn errors(
     prepared: &Prepared,
@@ -45,16 +36,7 @@ fn errors(
         .map(|&n| {
             let out = run(prepared, method, n, 2);
             let rays = out.counters.shadow_rays as f64 / out.counters.eye_rays as f64;
-            let rmse = compare(reference, &out.pixels.clone().into_samples(), 0.02)
-                .unwrap()
-                .relative_rmse;
-            let mut e = relative_errors(reference, &out.pixels.into_samples()).unwrap();
-            e.sort_by(f64::total_cmp);
-            let errors = Errors {
-                rmse,
-                mean: e.iter().sum::<f64>() / e.len() as f64,
-                median: e[e.len() / 2],
-            };
+            let errors = common::errors(reference, &out.pixels.into_samples());
             eprintln!(
                 "{}: {n} samples, {errors:?}, {rays:.0} shadow rays per eye ray",
                 method.name()

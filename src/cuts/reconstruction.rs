@@ -52,8 +52,6 @@ pub struct SampleCut {
     keys: Vec<u64>,
     /// The node's state, by the same index.
     states: Vec<State>,
-    /// Nodes it holds.
-    len: usize,
 }
 
 /// The slot of `key` in a table of `mask + 1` slots (Fibonacci hashing).
@@ -98,7 +96,6 @@ impl SampleCut {
         let mut table = SampleCut {
             keys: vec![0; size],
             states: vec![State::Unknown; size],
-            len: made.len(),
         };
         for ((m, s), &n) in made.iter().zip(&state).zip(&children) {
             let s = match s {
@@ -117,16 +114,6 @@ impl SampleCut {
             table.states[i] = s;
         }
         table
-    }
-
-    /// Nodes it knows.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// Whether it knows no node (every tree's root had a zero bound at the sample).
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
     }
 
     /// Its state of node `node` of tree `tree`: `Unknown` for a node it never made.
@@ -281,7 +268,7 @@ mod tests {
     #[test]
     fn states_fold_up_the_tree() {
         let s = sample();
-        assert_eq!(s.len(), 7);
+        assert_eq!(s.keys.iter().filter(|&&k| k != 0).count(), 7);
         assert_eq!(s.state(0, 0), State::AboveMixed);
         assert_eq!(s.state(0, 1), State::AboveVisible);
         assert_eq!(s.state(0, 2), State::Blocked);

@@ -170,9 +170,10 @@ impl<'a> Reconstruction<'a> {
 impl Integrator for Reconstruction<'_> {
     fn radiance(&self, sp: &ShadingPoint, key: SampleKey, counters: &mut Counters) -> Vec3 {
         let set = key.sample as usize;
-        let near = match sp.volume {
-            false => self.corners(sp, (key.x, key.y), counters),
-            true => None,
+        let near = if sp.volume {
+            None
+        } else {
+            self.corners(sp, (key.x, key.y), counters)
         };
         let Some(near) = near else {
             return self.lightcuts.cut(sp, set, &mut TraceAll, counters);

@@ -303,3 +303,34 @@ pub fn resized(
     scene.film.spp = spp;
     scene
 }
+
+/// A render's error against a reference, over pixels: relative RMSE, mean and median
+/// relative error (as `lightcuts compare` computes a pixel's). Where a method draws lights
+/// at random, a few pixels decide the RMSE; the median and mean say what is typical.
+#[derive(Clone, Copy, Debug)]
+pub struct Errors {
+    /// Relative RMSE.
+    pub rmse: f64,
+    /// Mean relative error.
+    pub mean: f64,
+    /// Median relative error.
+    pub median: f64,
+}
+
+/// The [`Errors`] of `test` against `reference`, which it must cover.
+pub fn errors(
+    reference: &lightcuts::image::PixelSamples,
+    test: &lightcuts::image::PixelSamples,
+) -> Errors {
+    let rmse = lightcuts::image::compare(reference, test, 0.02)
+        .expect("the test covers the reference")
+        .relative_rmse;
+    let mut e =
+        lightcuts::image::relative_errors(reference, test).expect("the test covers the reference");
+    e.sort_by(f64::total_cmp);
+    Errors {
+        rmse,
+        mean: e.iter().sum::<f64>() / e.len().max(1) as f64,
+        median: e[e.len() / 2],
+    }
+}
