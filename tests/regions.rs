@@ -55,16 +55,16 @@ fn fernandez02_and_donikian06_converge_to_brute_force_on_the_room() {
     let f = errors(&prepared, &reference, Method::Fernandez02, &[4, 256]);
     assert!(f[1].rmse < 0.05, "fernandez02 at 256 samples: {:?}", f[1]);
     assert!(f[1].rmse < 0.5 * f[0].rmse, "fernandez02: {f:?}");
-    // donikian06 draws lights by learnt pdfs mixed with power: a light close to a wall but
-    // dim for its contribution there is drawn rarely and weighs much when it is, so that a
-    // pixel's error has a long tail, and one pixel decides the RMSE of a render (measured,
-    // one seed: 114% at 1 draw, 22% at 16, 19% at 256, this last from one pixel at 11 times
-    // its value; power sampling itself, with 2,048 draws, is at 4.2% on this room). The
-    // typical pixel is what converges: median relative error 37% at 1 draw, 0.9% at 256,
-    // mean 51% and 1.9%.
+    // donikian06 draws lights by learnt pdfs mixed with the light trees' importance at the
+    // point. With power in that place a light close to a wall but dim was drawn rarely and
+    // weighed much when it was, and one pixel decided the RMSE (19% at 256 draws, from one
+    // pixel at 11 times its value); the importance sees the distance, and the tail is gone.
+    // Measured, one seed: relative RMSE 86% at 1 draw, 2.2% at 256 (the 5% is its
+    // target on the 20,000-light room, `cargo bench --bench regions`); median relative
+    // error 37% and 0.85%, mean 50% and 1.3%.
     let d = errors(&prepared, &reference, Method::Donikian06, &[1, 256]);
     assert!(
-        d[1].median < 0.02 && d[1].mean < 0.05,
+        d[1].rmse < 0.05 && d[1].median < 0.02 && d[1].mean < 0.05,
         "donikian06 at 256 samples: {:?}",
         d[1]
     );

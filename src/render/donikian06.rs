@@ -13,13 +13,23 @@
 //!   loop, regenerated): no result depends on the thread or the order. A block's neighbours
 //!   are the up to 8 blocks around it within its region (not across regions, which would
 //!   chain every region to the next).
-//! - Pass 0 draws by power (as `power`). From pass 1 on, a pixel draws from the mixture
-//!   `DEFENSIVE` x power + the rest split evenly between the block pdf (each light's mean
-//!   measured contribution, luminance of M * G * V * I, over the samples of the block and
-//!   its neighbours in all earlier passes) and the pixel pdf (the same over the pixel's own
-//!   samples); a part with no measured light gives its share to the others. The power part
-//!   keeps every light that can contribute at p > 0: each pass's estimate sum f / (n p) is
+//! - Pass 0 draws by the light trees' importance at the gather point (light-bvh's sampler,
+//!   [`BvhLightSampler`]). From pass 1 on, a gather point draws from the mixture
+//!   `DEFENSIVE` x that importance + the rest split evenly between the block pdf (each
+//!   light's mean measured contribution, luminance of M * G * V * I, over the samples of the
+//!   block and its neighbours in all earlier passes) and the pixel pdf (the same over the
+//!   pixel's own samples); a part with no measured light gives its share to the others. A
+//!   draw's probability is the mixture's, every part's pdf of that light summed
+//!   ([`BvhAt::probability`] walks the light's path up its tree). The importance part keeps
+//!   every light that can contribute at p > 0: each pass's estimate sum f / (n p) is
 //!   unbiased.
+//! - Why the importance and not power as the defensive part (our choice; the paper learns
+//!   from whatever the first pass found): power does not see distance, and a dim light close
+//!   to a wall, drawn by power with a tiny probability and by the histograms only once it has
+//!   been drawn, weighed so much in the pixel that drew it that one pixel decided a render's
+//!   RMSE (19% against 2.2% now on the test room, 6.0% against 3.3% on the 20,000-light room,
+//!   docs/benchmarks.md). It costs a descent per importance draw and a walk up the tree per
+//!   draw of another part.
 //! - N = `--samples` draws per pixel per pass, shared among its eye rays (each at least
 //!   one), each eye ray's stratified over the mixture. Pass 0 only learns; the pixel's value is the mean of
 //!   the estimates of passes 1 on, pass k weighted by k (later passes draw from better pdfs), and it stops after at least `MIN_PASSES` passes once the
@@ -45,7 +55,8 @@ use super::sensor::eye_rays;
 use super::shading::{ShadingPoint, intensity};
 use crate::color::luminance;
 use crate::embree;
-use crate::lights::{LightSet, PowerDistribution};
+use crate::lights::{LightCounts, LightSampler, LightSet};
+use crate::lighttree::{BvhAt, BvhLightSampler, LightTrees};
 use crate::sampling::{Rng, Stream};
 use crate::scene::{Camera, Scene};
 
@@ -61,7 +72,7 @@ pub const MIN_PASSES: u32 = 4;
 pub const NOISE: f64 = 0.01;
 /// ... or of this share of the region's mean, for dark pixels.
 pub const FLOOR: f64 = 0.1;
-/// The share of the power pdf in the mixture after the first pass.
+/// The share of the light trees' importance in the mixture after the first pass.
 pub const DEFENSIVE: f64 = 0.2;
 
 /// Each light's measured contribution: sum of luminance of M * G * V * I and samples.
@@ -124,32 +135,38 @@ impl Histogram {
     }
 }
 
-/// The mixture a pixel draws from in a pass.
+/// The mixture a gather point draws from in a pass: the light trees' importance at the point
+/// (light-bvh's sampler, the defensive part) and the learnt histograms, with their shares.
 struct Mixture<'h> {
-    power: &'h PowerDistribution,
+    at: BvhAt<'h>,
+    counts: LightCounts,
     parts: [(f64, Option<&'h Histogram>); 3],
 }
 
 impl Mixture<'_> {
-    /// A light at `u` in [0, 1) and its probability, `None` when no light has power.
+    /// A light at `u` in [0, 1) and its probability under the whole mixture, or `None` when
+    /// this draw gives no light (the trees' descent met a dead end, below which no light can
+    /// light the point).
     fn sample(&self, u: f64) -> Option<(u32, f64)> {
         let mut start = 0.0;
-        let mut flat = None;
+        let mut drawn = None;
         for &(share, h) in &self.parts {
-            if share > 0.0 && u < start + share {
+            // Rounding may put u past the last part: it then falls to the last one.
+            if share > 0.0 {
                 let v = ((u - start) / share).clamp(0.0, 1.0 - f64::EPSILON);
-                flat = Some(match h {
-                    None => self.power.sample_flat(v)?.0,
-                    Some(h) => h.sample(v),
-                });
-                break;
+                drawn = Some((v, h));
+                if u < start + share {
+                    break;
+                }
             }
             start += share;
         }
-        let flat = match flat {
-            Some(f) => f,
-            // Rounding put u past the last part.
-            None => self.power.sample_flat(u.min(1.0 - f64::EPSILON))?.0,
+        let flat = match drawn? {
+            (v, None) => {
+                let l = self.at.sample(v)?;
+                self.counts.flat(l.kind, l.index)
+            }
+            (v, Some(h)) => h.sample(v),
         };
         let p = self
             .parts
@@ -157,7 +174,10 @@ impl Mixture<'_> {
             .map(|&(share, h)| {
                 share
                     * match h {
-                        None => self.power.weight(flat) / self.power.total(),
+                        None => {
+                            let (kind, index) = self.counts.locate(flat);
+                            self.at.probability(kind, index)
+                        }
                         Some(h) => h.pdf(flat),
                     }
             })
@@ -213,7 +233,7 @@ struct Draw {
 /// Iterative adaptive sampling per image block.
 pub struct Donikian06<'a> {
     lights: &'a LightSet,
-    power: &'a PowerDistribution,
+    sampler: BvhLightSampler,
     scene: &'a Scene,
     rays: &'a embree::Scene,
     camera: Camera,
@@ -225,11 +245,11 @@ pub struct Donikian06<'a> {
 
 impl<'a> Donikian06<'a> {
     /// The integrator for `scene`'s film, `samples` draws per pixel per pass, seeded by
-    /// `seed`.
+    /// `seed`, its defensive pdf the importance in `trees` (over `lights`).
     pub fn new(
         scene: &'a Scene,
         lights: &'a LightSet,
-        power: &'a PowerDistribution,
+        trees: &LightTrees,
         rays: &'a embree::Scene,
         samples: u32,
         seed: u64,
@@ -239,7 +259,7 @@ impl<'a> Donikian06<'a> {
         let regions = regions_x as usize * scene.film.height.div_ceil(side) as usize;
         Donikian06 {
             lights,
-            power,
+            sampler: BvhLightSampler::new(trees),
             scene,
             rays,
             camera: scene.camera(),
@@ -300,7 +320,6 @@ impl<'a> Donikian06<'a> {
                 } else {
                     Histogram::default()
                 };
-                let mixture = self.mixture(pass, &histograms[s.block], &own);
                 let pixel = s.y as u64 * film.width as u64 + s.x as u64;
                 let mut rng = Rng::new(self.seed, Stream::Adaptive, &[pixel, pass as u64]);
                 draws.clear();
@@ -309,12 +328,13 @@ impl<'a> Donikian06<'a> {
                 for (g, (sp, strength)) in s.points.iter().enumerate() {
                     let g = g as u32;
                     let n = (self.samples / h + (g < self.samples % h) as u32).max(1);
+                    let mixture = self.mixture(sp, pass, &histograms[s.block], &own);
                     // Stratified per gather point: each draws from the whole mixture.
                     for k in 0..n {
                         let u = (k as f64 + rng.next_f64()) / n as f64;
                         s.result.samples += 1;
                         let Some((flat, p)) = mixture.sample(u) else {
-                            break;
+                            continue;
                         };
                         let (kind, index) = self.lights.locate(flat);
                         let i = intensity(self.lights, kind, index);
@@ -394,9 +414,15 @@ impl<'a> Donikian06<'a> {
         }
     }
 
-    /// The pdf of `pass` for a pixel of a block with neighbourhood histogram `block` and its
-    /// own histogram `own`.
-    fn mixture<'h>(&'h self, pass: u32, block: &'h Histogram, own: &'h Histogram) -> Mixture<'h> {
+    /// The pdf of `pass` at gather point `sp` of a pixel of a block with neighbourhood
+    /// histogram `block` and its own histogram `own`.
+    fn mixture<'h>(
+        &'h self,
+        sp: &ShadingPoint,
+        pass: u32,
+        block: &'h Histogram,
+        own: &'h Histogram,
+    ) -> Mixture<'h> {
         let (has_block, has_own) = (block.total() > 0.0, own.total() > 0.0);
         let rest = 1.0 - DEFENSIVE;
         let parts = match (pass > 0, has_block, has_own) {
@@ -410,7 +436,8 @@ impl<'a> Donikian06<'a> {
             _ => [(1.0, None), (0.0, None), (0.0, None)],
         };
         Mixture {
-            power: self.power,
+            at: self.sampler.at(sp.p, sp.n),
+            counts: self.lights.counts(),
             parts,
         }
     }

@@ -385,7 +385,7 @@ fn integrator<'a>(
         MethodSettings::Donikian06 { samples } => Box::new(Donikian06::new(
             &prepared.scene,
             &prepared.lights,
-            prepared.power(),
+            prepared.trees(),
             &prepared.rays,
             samples,
             seed,

@@ -122,6 +122,16 @@ impl LightCounts {
             (LightKind::Directional, flat - omni - oriented)
         }
     }
+
+    /// The flat number of light `index` of type `kind`: the inverse of [`Self::locate`].
+    pub fn flat(&self, kind: LightKind, index: u32) -> u32 {
+        index
+            + match kind {
+                LightKind::Omni => 0,
+                LightKind::Oriented => self.omni as u32,
+                LightKind::Directional => (self.omni + self.oriented) as u32,
+            }
+    }
 }
 
 impl LightSet {

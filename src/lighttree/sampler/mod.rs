@@ -289,6 +289,10 @@ fn choose(w: [f64; 2], u: f64) -> (usize, f64, f64) {
     (child, p, u.clamp(0.0, ONE_MINUS_EPSILON))
 }
 
+/// [`SamplingTree::up`] of the root's pair, and [`SamplingTree::leaf`] of a light that is
+/// the root: no pair above.
+const NO_PAIR: u32 = u32::MAX;
+
 /// One tree in sampling form: the root, and the two children of every cluster side by side
 /// in depth-first order.
 #[derive(Clone, Debug)]
@@ -296,6 +300,11 @@ struct SamplingTree {
     kind: LightKind,
     root: SamplingNode,
     pairs: Vec<Pair>,
+    /// Where each pair's cluster sits: 2 * the pair holding it + its lane there, or
+    /// [`NO_PAIR`] for the root's pair.
+    up: Vec<u32>,
+    /// Where each light's leaf sits, as in `up`, by light index.
+    leaf: Vec<u32>,
 }
 
 impl SamplingTree {
@@ -324,18 +333,63 @@ impl SamplingTree {
             };
             SamplingNode::new(tree.kind, node, next)
         };
-        let pairs = order
+        let pairs: Vec<Pair> = order
             .iter()
             .map(|&c| {
                 let [a, b] = nodes[c as usize].children.expect("clusters have children");
                 Pair::new([pack(a), pack(b)])
             })
             .collect();
+        let leaves = nodes.iter().filter(|n| n.children.is_none()).count();
+        let (mut up, mut leaf) = (vec![NO_PAIR; pairs.len()], vec![NO_PAIR; leaves]);
+        for (k, pair) in pairs.iter().enumerate() {
+            for (lane, &next) in pair.next.iter().enumerate() {
+                let at = 2 * k as u32 + lane as u32;
+                if next & LEAF != 0 {
+                    leaf[(next & !LEAF) as usize] = at;
+                } else {
+                    up[next as usize] = at;
+                }
+            }
+        }
         SamplingTree {
             kind: tree.kind,
             root: pack(tree.root()),
             pairs,
+            up,
+            leaf,
         }
+    }
+
+    /// The probability that a descent from the root reaches light `index`, given this tree:
+    /// the product of the choices' probabilities on the path to its leaf, taken from the
+    /// leaf upward (so equal to the descent's product to rounding, not bit for bit), two
+    /// levels per evaluation of [`importances`].
+    #[inline(always)]
+    fn probability(&self, kind: LightKind, p: Vec3, n: Vec3, index: u32) -> f64 {
+        // The probability of lane `at % 2` of the pair `i` of the evaluation `e`.
+        let choice = |e, i, at: u32| {
+            let w = weights(e, i);
+            let sum = w[0] + w[1];
+            if sum.is_nan() || sum <= 0.0 {
+                0.0
+            } else {
+                w[(at % 2) as usize] / sum
+            }
+        };
+        let (mut at, mut prob) = (self.leaf[index as usize], 1.0);
+        while at != NO_PAIR && prob > 0.0 {
+            let a = &self.pairs[(at / 2) as usize];
+            let above = self.up[(at / 2) as usize];
+            if above == NO_PAIR {
+                return prob * choice(importances(kind, p, n, [a; 2]), 0, at);
+            }
+            let b = &self.pairs[(above / 2) as usize];
+            let e = importances(kind, p, n, [a, b]);
+            prob *= choice(e, 0, at) * choice(e, 1, above);
+            at = self.up[(above / 2) as usize];
+        }
+        prob
     }
 
     /// The pair of children of the node `next` refers to, or (for a leaf, which has none)
@@ -493,6 +547,31 @@ impl BvhAt<'_> {
             }
         }
         (lights, dead)
+    }
+}
+
+impl BvhAt<'_> {
+    /// The probability that a draw gives light `index` of type `kind`: what
+    /// [`LightSampler::sample`] returns with it, to rounding (the path's probabilities are
+    /// multiplied from the leaf up); 0 for a light no descent reaches. It costs one importance
+    /// evaluation per level of the light's leaf.
+    pub fn probability(&self, kind: LightKind, index: u32) -> f64 {
+        let t = kind as usize;
+        match &self.sampler.trees[t] {
+            Some(tree) if self.roots[t] > 0.0 => {
+                let below = match kind {
+                    LightKind::Omni => tree.probability(LightKind::Omni, self.p, self.n, index),
+                    LightKind::Oriented => {
+                        tree.probability(LightKind::Oriented, self.p, self.n, index)
+                    }
+                    LightKind::Directional => {
+                        tree.probability(LightKind::Directional, self.p, self.n, index)
+                    }
+                };
+                self.roots[t] / self.total * below
+            }
+            _ => 0.0,
+        }
     }
 }
 

@@ -157,6 +157,50 @@ fn descents_draw_each_light_with_the_probability_the_traversal_gives() {
     assert!((p.iter().sum::<f64>() + dead - 1.0).abs() < 1e-12);
 }
 
+#[test]
+fn a_lights_probability_is_the_one_its_descents_give() {
+    let lights = lights();
+    let sampler = BvhLightSampler::new(&LightTrees::build(&lights, 1, 1));
+    for (p, n) in [
+        (Vec3::new(0.5, -0.2, 0.1), Vec3::new(0.2, 1.0, 0.1)),
+        (Vec3::new(-3.0, 2.0, 4.0), Vec3::new(-1.0, 0.0, 0.3)),
+        (Vec3::new(8.0, 0.0, -1.0), Vec3::new(0.0, 0.0, 1.0)),
+    ] {
+        let at = sampler.at(p, n.normalize());
+        let (reached, _) = at.light_probabilities();
+        let mut left = [
+            vec![true; lights.omni.len()],
+            vec![true; lights.oriented.len()],
+            vec![true; lights.directional.len()],
+        ];
+        for l in &reached {
+            let q = at.probability(l.kind, l.index);
+            assert!(
+                (q - l.p).abs() <= 1e-12 * l.p,
+                "{:?} {}: {q} against the traversal's {}",
+                l.kind,
+                l.index,
+                l.p
+            );
+            left[l.kind as usize][l.index as usize] = false;
+        }
+        // A light no descent reaches (behind the receiver, or below a dead end) has none.
+        let mut unreached = 0;
+        let kinds = [LightKind::Omni, LightKind::Oriented, LightKind::Directional];
+        for (kind, left) in kinds.into_iter().zip(&left) {
+            for (index, _) in left.iter().enumerate().filter(|l| *l.1) {
+                assert_eq!(at.probability(kind, index as u32), 0.0);
+                unreached += 1;
+            }
+        }
+        assert!(
+            unreached > 0 && reached.len() > 10,
+            "{} reached, {unreached} not",
+            reached.len()
+        );
+    }
+}
+
 /// The importance as it was computed before the descent's importances were taken to SIMD
 /// lanes and fractions (commit 9f4e4b0): unit directions by division, five square roots,
 /// from the tree's node itself. The reference the present form must agree with.
