@@ -29,7 +29,7 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Integrator, overriding `[render] method`: brute, lightcuts, mdlc, power, light-bvh,
-    /// ward91, swz94, fernandez02 or donikian06.
+    /// ward91, swz94, fernandez02, donikian06 or reconstruction.
     #[arg(long, value_parser = Method::from_name)]
     pub method: Option<Method>,
     /// Image width; alone, the height follows the scene's aspect ratio.
