@@ -50,6 +50,13 @@ pub use shading::{LightTerm, ShadingPoint, intensity};
 pub use stats::{Counters, IndirectReport, RenderStats, Seconds};
 pub use swz94::Swz94;
 pub use ward91::Ward91;
+/// The tile and region sizes of the per-tile methods, for the report's crop that must hold
+/// whole ones.
+pub(crate) use {
+    donikian06::{BLOCK as DONIKIAN06_BLOCK, REGION as DONIKIAN06_REGION},
+    fernandez02::TILE as FERNANDEZ02_TILE,
+    swz94::TILE as SWZ94_TILE,
+};
 
 use crate::embree::{OcclusionTime, Tracing, ticks};
 use crate::error::{Error, Result};

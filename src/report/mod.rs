@@ -4,21 +4,25 @@
 //!
 //! Per scene: brute force renders `pixels` seeded pixels (the reference; its full-frame time
 //! is that time scaled by the pixel count, and says so). Each setting then renders the full
-//! frame `runs` times (the median is reported) and its first run's values at the reference's
-//! pixels give the error. Every method keys its random numbers by pixel, so the full frame's
-//! pixel is the pixel a subset render would give. A setting whose first run would take longer
-//! than `max_seconds` is timed on the subset instead and scaled, and says so (not swz94,
-//! fernandez02, donikian06 or reconstruction, whose per-tile work or image samples the
-//! scattered pixels do not share).
+//! frame `runs` times (the median is reported; only once when the first run takes longer than
+//! `max_seconds`) and its first run's values at the reference's pixels give the error. Every
+//! method keys its random numbers by pixel, so the full frame's pixel is the pixel a subset
+//! render would give. A setting whose first run would take longer than `max_seconds` is timed
+//! on the subset instead and scaled, and says so. swz94, fernandez02, donikian06 and
+//! reconstruction share per-tile work or image samples that scattered pixels do not: their
+//! frame time is predicted from a crop at the frame's centre instead, and a setting predicted
+//! to take longer than `skip_seconds` is not run at all (its row says so).
 
+mod merge;
 mod output;
 mod plot;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+pub use merge::{merge, read_json, today};
 pub use output::{write_json, write_markdown};
 pub use plot::write_plot;
 
@@ -30,10 +34,10 @@ use crate::scene::{Method, Scene, Settings};
 /// One method with its parameter: the threshold of lightcuts, reconstruction and mdlc, the samples per eye ray of
 /// power, light-bvh and swz94 (sample points per region of fernandez02, light samples per
 /// pixel per pass of donikian06), the untested fraction of ward91; none for brute force.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Setting {
-    /// The integrator.
-    #[serde(serialize_with = "method_name")]
+    /// The integrator, by its name.
+    #[serde(serialize_with = "method_name", deserialize_with = "method_from_name")]
     pub method: Method,
     /// Its parameter.
     pub value: Option<f64>,
@@ -41,6 +45,13 @@ pub struct Setting {
 
 fn method_name<S: serde::Serializer>(m: &Method, s: S) -> std::result::Result<S::Ok, S::Error> {
     s.serialize_str(m.name())
+}
+
+fn method_from_name<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Method, D::Error> {
+    let name = String::deserialize(d)?;
+    Method::from_name(&name).map_err(serde::de::Error::custom)
 }
 
 impl Setting {
@@ -122,35 +133,58 @@ pub struct BenchConfig {
     /// Eye rays per pixel, overriding the scene's (mdlc's gather points).
     pub spp: Option<u32>,
     /// A setting whose first full-frame run is predicted (from its subset run) to take
-    /// longer than this is timed on the subset and scaled instead.
+    /// longer than this is timed on the subset and scaled instead; a first run that does
+    /// take longer is not repeated.
     pub max_seconds: f64,
+    /// A per-tile setting (see [`per_tile`]) whose frame is predicted (from a crop) to take
+    /// longer than this is not run.
+    pub skip_seconds: f64,
+    /// The date the rows are stamped with ("YYYY-MM-DD", see [`today`]).
+    pub measured: String,
     /// What to measure.
     pub settings: Vec<Setting>,
 }
 
 /// One setting's figures.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Row {
     /// The method and parameter.
     pub setting: Setting,
     /// `setting.label()`.
     pub label: String,
-    /// Full-frame seconds: the median of the runs, or the subset's time scaled.
+    /// Full-frame seconds: the median of the runs, the subset's time scaled, or (skipped)
+    /// the crop's time scaled.
     pub seconds: f64,
     /// Whether `seconds` was scaled from the subset.
     pub scaled: bool,
+    /// Whether the setting was not run because its predicted frame time (`seconds`) was over
+    /// `skip_seconds`; it then has no figures below.
+    #[serde(default)]
+    pub skipped: bool,
+    /// Full-frame runs timed: 0 when scaled or skipped, 1 when the first took longer than
+    /// `max_seconds`; `None` in reports from before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub runs: Option<usize>,
+    /// When the row was measured ("YYYY-MM-DD", UTC); `None` in reports from before it was
+    /// recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<String>,
     /// Shadow rays per eye ray.
-    pub shadow_rays_per_eye_ray: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shadow_rays_per_eye_ray: Option<f64>,
     /// Relative RMSE against the reference on its pixels.
-    pub relative_rmse: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_rmse: Option<f64>,
     /// Fraction of those pixels over 2% relative error.
-    pub fraction_over_2_percent: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fraction_over_2_percent: Option<f64>,
     /// Their largest relative error.
-    pub max_relative_error: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_relative_error: Option<f64>,
 }
 
 /// A scene's figures.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SceneReport {
     /// The scene's name (its file's folder, or its file stem).
     pub name: String,
@@ -179,7 +213,7 @@ pub struct SceneReport {
 }
 
 /// The scene's name for the report: its folder for a `scene.toml`, else its file stem.
-fn scene_name(path: &Path) -> String {
+pub fn scene_name(path: &Path) -> String {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     match (stem.as_deref(), path.parent().and_then(|p| p.file_name())) {
         (Some("scene"), Some(folder)) => folder.to_string_lossy().into_owned(),
@@ -223,45 +257,39 @@ pub fn run_scene(
     let mut rows = Vec::with_capacity(config.settings.len());
     for setting in &config.settings {
         progress(&format!("{name}: {}", setting.label()));
-        // The subset first: it predicts the full frame's time, and gives the errors of a
-        // setting too slow for the full frame.
-        let sub = render(&prepared, &setting.options(seed, config.threads, subset))?;
-        let predicted = sub.seconds * frame / pixels.max(1) as f64;
-        // swz94, fernandez02 and donikian06 pay for work per tile, and reconstruction for
-        // image samples shared by the pixels around them, which scattered pixels do not
-        // share: their time on them does not predict their time on the frame, so they are
-        // always timed there.
-        let may_scale = !matches!(
-            setting.method,
-            Method::Swz94 | Method::Fernandez02 | Method::Donikian06 | Method::Reconstruction
-        );
-        let (seconds, scaled, values, rays) = if may_scale && predicted > config.max_seconds {
-            let rays = rays_per_eye_ray(&sub);
-            (predicted, true, sub.pixels.into_samples(), rays)
-        } else {
-            let full = setting.options(seed, config.threads, Selection::Full);
-            let mut times = Vec::with_capacity(config.runs);
-            let first = render(&prepared, &full)?;
-            times.push(first.seconds);
-            for _ in 1..config.runs {
-                times.push(render(&prepared, &full)?.seconds);
+        let row = if per_tile(setting.method) {
+            // The crop predicts the frame's time: it holds whole tiles and regions, as the
+            // frame does, where scattered pixels would each pay for a tile of their own.
+            let (crop, crop_pixels) = centre_crop(width, height);
+            let run = render(&prepared, &setting.options(seed, config.threads, crop))?;
+            let predicted = run.seconds * frame / crop_pixels as f64;
+            if predicted > config.skip_seconds {
+                Row {
+                    skipped: true,
+                    runs: Some(0),
+                    ..Row::new(*setting, predicted, &config.measured)
+                }
+            } else {
+                full_frame(&prepared, setting, config, &reference)?
             }
-            times.sort_by(f64::total_cmp);
-            let rays = rays_per_eye_ray(&first);
-            let values = at_pixels(first.pixels, &reference);
-            (times[times.len() / 2], false, values, rays)
+        } else {
+            // The subset first: it predicts the full frame's time, and gives the errors of a
+            // setting too slow for the full frame.
+            let sub = render(&prepared, &setting.options(seed, config.threads, subset))?;
+            let predicted = sub.seconds * frame / pixels.max(1) as f64;
+            if predicted > config.max_seconds {
+                let rays = rays_per_eye_ray(&sub);
+                Row {
+                    scaled: true,
+                    runs: Some(0),
+                    ..Row::new(*setting, predicted, &config.measured)
+                }
+                .with_figures(&reference, &sub.pixels.into_samples(), rays)?
+            } else {
+                full_frame(&prepared, setting, config, &reference)?
+            }
         };
-        let e = compare(&reference, &values, 0.02).map_err(crate::error::Error::Internal)?;
-        rows.push(Row {
-            setting: *setting,
-            label: setting.label(),
-            seconds,
-            scaled,
-            shadow_rays_per_eye_ray: rays,
-            relative_rmse: e.relative_rmse,
-            fraction_over_2_percent: e.fraction_over_threshold,
-            max_relative_error: e.max_relative_error,
-        });
+        rows.push(row);
     }
     Ok(SceneReport {
         name,
@@ -277,6 +305,102 @@ pub fn run_scene(
         brute_shadow_rays_per_eye_ray: brute_rays,
         rows,
     })
+}
+
+impl Row {
+    /// A row of `setting` at `seconds` without figures, measured on `date`.
+    fn new(setting: Setting, seconds: f64, date: &str) -> Row {
+        Row {
+            setting,
+            label: setting.label(),
+            seconds,
+            scaled: false,
+            skipped: false,
+            runs: None,
+            measured: Some(date.to_string()),
+            shadow_rays_per_eye_ray: None,
+            relative_rmse: None,
+            fraction_over_2_percent: None,
+            max_relative_error: None,
+        }
+    }
+
+    /// The row with the errors of `values` against `reference` and `rays` per eye ray.
+    fn with_figures(
+        self,
+        reference: &PixelSamples,
+        values: &PixelSamples,
+        rays: f64,
+    ) -> Result<Row> {
+        let e = compare(reference, values, 0.02).map_err(crate::error::Error::Internal)?;
+        Ok(Row {
+            shadow_rays_per_eye_ray: Some(rays),
+            relative_rmse: Some(e.relative_rmse),
+            fraction_over_2_percent: Some(e.fraction_over_threshold),
+            max_relative_error: Some(e.max_relative_error),
+            ..self
+        })
+    }
+}
+
+/// Whether the method pays for work per tile (swz94, fernandez02, donikian06) or for image
+/// samples shared by the pixels around them (reconstruction): scattered pixels do not share
+/// that work, so their time on them does not predict their time on the frame.
+pub fn per_tile(method: Method) -> bool {
+    matches!(
+        method,
+        Method::Swz94 | Method::Fernandez02 | Method::Donikian06 | Method::Reconstruction
+    )
+}
+
+/// Tiles and regions of the per-tile methods divide this many pixels (swz94's and
+/// fernandez02's tiles, donikian06's regions), so a crop aligned to it holds whole ones.
+const ALIGN: u32 = 32;
+const _: () = assert!(
+    ALIGN % crate::render::SWZ94_TILE == 0
+        && ALIGN % crate::render::FERNANDEZ02_TILE == 0
+        && ALIGN % (crate::render::DONIKIAN06_BLOCK * crate::render::DONIKIAN06_REGION) == 0
+);
+
+/// About a sixteenth of the frame at its centre (a quarter of each side, rounded up to
+/// [`ALIGN`]), its corner on multiples of [`ALIGN`]; with its pixel count.
+fn centre_crop(width: u32, height: u32) -> (Selection, u64) {
+    let span = |side: u32| {
+        let n = (side / 4).max(1).next_multiple_of(ALIGN).min(side);
+        let start = (side - n) / 2 / ALIGN * ALIGN;
+        (start, start + n)
+    };
+    let ((x0, x1), (y0, y1)) = (span(width), span(height));
+    let pixels = u64::from(x1 - x0) * u64::from(y1 - y0);
+    (Selection::Crop { x0, y0, x1, y1 }, pixels)
+}
+
+/// `setting` timed on the full frame: `runs` times, the median reported, or once when that
+/// run takes longer than `max_seconds`; its first run's values at the reference's pixels give
+/// the errors.
+fn full_frame(
+    prepared: &Prepared,
+    setting: &Setting,
+    config: &BenchConfig,
+    reference: &PixelSamples,
+) -> Result<Row> {
+    let full = setting.options(prepared.scene.seed, config.threads, Selection::Full);
+    let first = render(prepared, &full)?;
+    let mut times = vec![first.seconds];
+    // A run over the budget is not worth repeating for a steadier median.
+    if first.seconds <= config.max_seconds {
+        for _ in 1..config.runs {
+            times.push(render(prepared, &full)?.seconds);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let rays = rays_per_eye_ray(&first);
+    let values = at_pixels(first.pixels, reference);
+    Row {
+        runs: Some(times.len()),
+        ..Row::new(*setting, times[times.len() / 2], &config.measured)
+    }
+    .with_figures(reference, &values, rays)
 }
 
 fn rays_per_eye_ray(o: &RenderOutput) -> f64 {

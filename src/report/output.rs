@@ -22,12 +22,18 @@ pub struct Versus {
     pub seconds_at_equal_error: Option<f64>,
 }
 
-/// The lightcuts 0.02 row of a report.
-fn lightcuts_002(report: &SceneReport) -> Option<&Row> {
+/// The lightcuts 0.02 row of a report, with its time and error, if it was run.
+fn lightcuts_002(report: &SceneReport) -> Option<(&Row, f64)> {
     report
         .rows
         .iter()
         .find(|r| r.setting.method == Method::Lightcuts && r.setting.value == Some(0.02))
+        .and_then(|r| Some((r, r.relative_rmse?)))
+}
+
+/// The rows that were run, with their relative RMSE: the skipped have no error to compare.
+fn measured(rows: &[Row]) -> impl Iterator<Item = (&Row, f64)> {
+    rows.iter().filter_map(|r| Some((r, r.relative_rmse?)))
 }
 
 /// y at x on the polyline through `points` in log-log space; `None` outside its x range.
@@ -51,13 +57,13 @@ fn interpolate_log(points: &[(f64, f64)], x: f64) -> Option<f64> {
     })
 }
 
-/// Lightcuts at 0.02 against each other method with at least two settings.
+/// Lightcuts at 0.02 against each other method with a setting that was run.
 pub fn versus(report: &SceneReport) -> Vec<Versus> {
-    let Some(lc) = lightcuts_002(report) else {
+    let Some((lc, lc_error)) = lightcuts_002(report) else {
         return Vec::new();
     };
     let mut methods: Vec<Method> = Vec::new();
-    for r in &report.rows {
+    for (r, _) in measured(&report.rows) {
         if r.setting.method != Method::Lightcuts && !methods.contains(&r.setting.method) {
             methods.push(r.setting.method);
         }
@@ -65,22 +71,59 @@ pub fn versus(report: &SceneReport) -> Vec<Versus> {
     methods
         .into_iter()
         .map(|m| {
-            let rows: Vec<&Row> = report
-                .rows
-                .iter()
-                .filter(|r| r.setting.method == m)
+            let time_error: Vec<(f64, f64)> = measured(&report.rows)
+                .filter(|(r, _)| r.setting.method == m)
+                .map(|(r, e)| (r.seconds, e))
                 .collect();
-            let time_error: Vec<(f64, f64)> =
-                rows.iter().map(|r| (r.seconds, r.relative_rmse)).collect();
-            let error_time: Vec<(f64, f64)> =
-                rows.iter().map(|r| (r.relative_rmse, r.seconds)).collect();
+            let error_time: Vec<(f64, f64)> = time_error.iter().map(|&(t, e)| (e, t)).collect();
             Versus {
                 method: m.name().to_string(),
                 error_at_equal_time: interpolate_log(&time_error, lc.seconds),
-                seconds_at_equal_error: interpolate_log(&error_time, lc.relative_rmse),
+                seconds_at_equal_error: interpolate_log(&error_time, lc_error),
             }
         })
         .collect()
+}
+
+/// Which rows were measured when: "Rows measured D except A, B measured E." with a method's
+/// name for all its rows and labels otherwise; `None` when no row has a date.
+fn measured_note(rows: &[Row]) -> Option<String> {
+    let mut dates: Vec<(Option<&str>, usize)> = Vec::new();
+    for r in rows {
+        let d = r.measured.as_deref();
+        match dates.iter_mut().find(|(x, _)| *x == d) {
+            Some((_, n)) => *n += 1,
+            None => dates.push((d, 1)),
+        }
+    }
+    if dates.iter().all(|(d, _)| d.is_none()) {
+        return None;
+    }
+    // The date of most rows first (the earliest of a tie), the exceptions by date.
+    dates.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    dates[1..].sort();
+    let when = |d: Option<&str>| d.map_or("at a date not recorded".to_string(), str::to_string);
+    let mut note = format!("Rows measured {}", when(dates[0].0));
+    for (i, &(date, _)) in dates.iter().enumerate().skip(1) {
+        let mut names: Vec<String> = Vec::new();
+        for r in rows.iter().filter(|r| r.measured.as_deref() == date) {
+            let all = rows
+                .iter()
+                .filter(|o| o.setting.method == r.setting.method)
+                .all(|o| o.measured.as_deref() == date);
+            let name = if all {
+                r.setting.method.name().to_string()
+            } else {
+                r.label.clone()
+            };
+            if !names.contains(&name) {
+                names.push(name);
+            }
+        }
+        let joint = if i == 1 { " except" } else { ";" };
+        let _ = write!(note, "{joint} {} measured {}", names.join(", "), when(date));
+    }
+    Some(note + ".")
 }
 
 /// The report as Markdown: one section per scene.
@@ -89,13 +132,17 @@ pub fn markdown(reports: &[SceneReport]) -> String {
     md.push_str(
         "Written by `lightcuts bench`. Errors are against brute force on the seeded pixels; \
          brute force's full-frame time is its time on those pixels scaled to the frame (an \
-         estimate); a time marked * is likewise scaled from the pixels.\n",
+         estimate); a time marked * is likewise scaled from the pixels. A time marked (1 run) \
+         is one full-frame run, not repeated because it took longer than `--max-seconds`. \
+         swz94, fernandez02, donikian06 and reconstruction are predicted from a crop at the \
+         frame's centre; a setting predicted to take longer than `--skip-seconds` is not run, \
+         and is left out of the plot and the comparisons.\n",
     );
     for r in reports {
         let _ = write!(
             md,
             "\n## {}\n\n{} x {}, {} triangles, {} point lights, prepared in {:.2} s. Brute force: \
-             {} pixels in {:.2} s, {:.1} s for the frame scaled, {:.1} shadow rays per eye ray.\n\n",
+             {} pixels in {:.2} s, {:.1} s for the frame scaled, {:.1} shadow rays per eye ray.",
             r.name,
             r.width,
             r.height,
@@ -107,31 +154,55 @@ pub fn markdown(reports: &[SceneReport]) -> String {
             r.brute_seconds_scaled,
             r.brute_shadow_rays_per_eye_ray
         );
-        md.push_str("| method | seconds | speed-up over brute force | shadow rays per eye ray | relative RMSE | pixels over 2% | max error |\n");
+        if let Some(note) = measured_note(&r.rows) {
+            let _ = write!(md, " {note}");
+        }
+        md.push_str("\n\n| method | seconds | speed-up over brute force | shadow rays per eye ray | relative RMSE | pixels over 2% | max error |\n");
         md.push_str("|---|---|---|---|---|---|---|\n");
+        let most_runs = r.rows.iter().filter_map(|row| row.runs).max().unwrap_or(0);
         for row in &r.rows {
+            let (Some(rays), Some(rmse), Some(over), Some(max)) = (
+                row.shadow_rays_per_eye_ray,
+                row.relative_rmse,
+                row.fraction_over_2_percent,
+                row.max_relative_error,
+            ) else {
+                let _ = writeln!(
+                    md,
+                    "| {} | not run (predicted {:.0} s for the frame) | - | - | - | - | - |",
+                    row.label, row.seconds
+                );
+                continue;
+            };
             let _ = writeln!(
                 md,
-                "| {} | {:.2}{} | {:.1} | {:.1} | {:.3}% | {:.2}% | {:.1}% |",
+                "| {} | {:.2}{}{} | {:.1} | {:.1} | {:.3}% | {:.2}% | {:.1}% |",
                 row.label,
                 row.seconds,
                 if row.scaled { "*" } else { "" },
+                // Only marked where other rows were run more often: with `--runs 1` every
+                // row is one run, and the header says the median of the runs.
+                if row.runs == Some(1) && most_runs > 1 {
+                    " (1 run)"
+                } else {
+                    ""
+                },
                 r.brute_seconds_scaled / row.seconds.max(1e-9),
-                row.shadow_rays_per_eye_ray,
-                100.0 * row.relative_rmse,
-                100.0 * row.fraction_over_2_percent,
-                100.0 * row.max_relative_error
+                rays,
+                100.0 * rmse,
+                100.0 * over,
+                100.0 * max
             );
         }
         let vs = versus(r);
-        if let (false, Some(lc)) = (vs.is_empty(), lightcuts_002(r)) {
+        if let (false, Some((lc, lc_error))) = (vs.is_empty(), lightcuts_002(r)) {
             let _ = write!(
                 md,
                 "\nLightcuts at 0.02 ({:.2} s, RMSE {:.3}%) against the others, interpolated \
                  log-log between their settings (- where lightcuts lies outside their range):\n\n\
                  | method | its RMSE at equal time | its seconds at equal error |\n|---|---|---|\n",
                 lc.seconds,
-                100.0 * lc.relative_rmse
+                100.0 * lc_error
             );
             for v in vs {
                 let _ = writeln!(

@@ -39,7 +39,7 @@ fn draw(buffer: &mut [u8], report: &SceneReport) -> std::result::Result<(), Stri
     let points: Vec<(f64, f64)> = report
         .rows
         .iter()
-        .map(|r| (r.seconds, r.relative_rmse))
+        .filter_map(|r| Some((r.seconds, r.relative_rmse?)))
         .filter(|&(t, err)| t > 0.0 && err > 0.0)
         .collect();
     let span = |v: &mut dyn Iterator<Item = f64>| {
@@ -85,8 +85,9 @@ fn draw(buffer: &mut [u8], report: &SceneReport) -> std::result::Result<(), Stri
         .draw()
         .map_err(|x| e(&x))?;
 
+    // Skipped rows have no error: left out, and a method with none run has no curve.
     let mut methods: Vec<Method> = Vec::new();
-    for r in &report.rows {
+    for r in report.rows.iter().filter(|r| r.relative_rmse.is_some()) {
         if !methods.contains(&r.setting.method) {
             methods.push(r.setting.method);
         }
@@ -96,8 +97,9 @@ fn draw(buffer: &mut [u8], report: &SceneReport) -> std::result::Result<(), Stri
         let mut curve: Vec<(f64, f64)> = report
             .rows
             .iter()
-            .filter(|r| r.setting.method == *m && r.seconds > 0.0 && r.relative_rmse > 0.0)
-            .map(|r| (r.seconds, r.relative_rmse))
+            .filter(|r| r.setting.method == *m)
+            .filter_map(|r| Some((r.seconds, r.relative_rmse?)))
+            .filter(|&(t, err)| t > 0.0 && err > 0.0)
             .collect();
         curve.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart
