@@ -357,9 +357,9 @@ pub fn per_tile(method: Method) -> bool {
 /// fernandez02's tiles, donikian06's regions), so a crop aligned to it holds whole ones.
 const ALIGN: u32 = 32;
 const _: () = assert!(
-    ALIGN % crate::render::SWZ94_TILE == 0
-        && ALIGN % crate::render::FERNANDEZ02_TILE == 0
-        && ALIGN % (crate::render::DONIKIAN06_BLOCK * crate::render::DONIKIAN06_REGION) == 0
+    ALIGN.is_multiple_of(crate::render::SWZ94_TILE)
+        && ALIGN.is_multiple_of(crate::render::FERNANDEZ02_TILE)
+        && ALIGN.is_multiple_of(crate::render::DONIKIAN06_BLOCK * crate::render::DONIKIAN06_REGION)
 );
 
 /// About a sixteenth of the frame at its centre (a quarter of each side, rounded up to
@@ -418,5 +418,23 @@ fn at_pixels(pixels: Pixels, reference: &PixelSamples) -> PixelSamples {
             .map(|&(x, y, _)| all.pixels[y as usize * width + x as usize])
             .collect(),
         ..all
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_crop_is_a_sixteenth_of_the_frame_at_its_centre_on_whole_tiles() {
+        let crop = |w, h| match centre_crop(w, h) {
+            (Selection::Crop { x0, y0, x1, y1 }, n) => (x0, y0, x1, y1, n),
+            other => panic!("{other:?}"),
+        };
+        // 160 x 120 rounded up to 160 x 128, its corner on multiples of 32.
+        assert_eq!(crop(640, 480), (224, 160, 384, 288, 160 * 128));
+        // A frame under 32 pixels across is its own crop.
+        assert_eq!(crop(24, 18), (0, 0, 24, 18, 24 * 18));
+        assert_eq!(crop(1, 1), (0, 0, 1, 1, 1));
     }
 }

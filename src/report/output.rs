@@ -260,4 +260,38 @@ mod tests {
         assert_eq!(interpolate_log(&p, 101.0), None);
         assert_eq!(interpolate_log(&[(1.0, 1.0)], 1.0), None);
     }
+
+    #[test]
+    fn the_note_names_the_rows_measured_on_another_date() {
+        let row = |method: &str, value: f64, date: Option<&str>| -> Row {
+            serde_json::from_value(serde_json::json!({
+                "setting": {"method": method, "value": value},
+                "label": format!("{method} {value}"),
+                "seconds": 1.0,
+                "scaled": false,
+                "measured": date,
+            }))
+            .unwrap()
+        };
+        let old = Some("2026-12-13");
+        let new = Some("2026-12-18");
+        let rows = [
+            row("lightcuts", 0.01, old),
+            row("lightcuts", 0.02, old),
+            row("mdlc", 0.01, new),
+            row("power", 1.0, new),
+            row("power", 4.0, old),
+        ];
+        assert_eq!(
+            measured_note(&rows).unwrap(),
+            "Rows measured 2026-12-13 except mdlc, power 1 measured 2026-12-18."
+        );
+        assert_eq!(
+            measured_note(&rows[..2]).unwrap(),
+            "Rows measured 2026-12-13."
+        );
+        assert_eq!(measured_note(&[row("power", 1.0, None)]), None);
+        // A row of an old report has no date, and no figures when it was skipped.
+        assert!(rows[0].relative_rmse.is_none() && !rows[0].skipped);
+    }
 }
