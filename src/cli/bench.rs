@@ -43,8 +43,8 @@ pub struct BenchArgs {
     #[arg(long, value_parser = whole::<u32>)]
     pub spp: Option<u32>,
     /// A setting whose full frame would take longer than this many seconds is timed on the
-    /// reference pixels and scaled instead (marked in the report).
-    /// A first full-frame run longer than this is not repeated (marked "(1 run)").
+    /// reference pixels and scaled instead (marked * in the report); a first full-frame run
+    /// longer than this is not repeated (marked "(1 run)").
     #[arg(long, default_value_t = 120.0, value_parser = finite_f64)]
     pub max_seconds: f64,
     /// A setting of swz94, fernandez02, donikian06 or reconstruction whose frame, predicted
