@@ -320,6 +320,9 @@ fn bench_skips_a_per_tile_setting_predicted_over_skip_seconds() {
         assert!(row["seconds"].as_f64().unwrap() > 0.0, "{row}");
         assert!(row.get("relative_rmse").is_none(), "{row}");
     }
+    // The settings of more effort than a skipped one are not predicted again: they carry its
+    // prediction.
+    assert_eq!(rows[8]["seconds"], rows[5]["seconds"]);
     assert_eq!(rows[2]["skipped"], false);
     assert!(rows[2]["relative_rmse"].as_f64().unwrap() > 0.0);
     // Left out of the comparisons.

@@ -89,6 +89,27 @@ impl Setting {
         }
     }
 
+    /// Whether this setting asks at least the effort of `other`, a setting of the same
+    /// method: as many samples or more, a threshold or an untested fraction as small or
+    /// smaller.
+    fn at_least(&self, other: &Setting) -> bool {
+        match (self.method == other.method, self.value, other.value) {
+            (false, _, _) => false,
+            (true, Some(a), Some(b)) => match self.method {
+                Method::Power
+                | Method::LightBvh
+                | Method::Swz94
+                | Method::Fernandez02
+                | Method::Donikian06 => a >= b,
+                Method::Lightcuts | Method::Mdlc | Method::Reconstruction | Method::Ward91 => {
+                    a <= b
+                }
+                Method::Brute => true,
+            },
+            (true, _, _) => true,
+        }
+    }
+
     fn options(&self, seed: u64, threads: usize, selection: Selection) -> RenderOptions {
         let mut settings = Settings {
             method: self.method,
@@ -153,7 +174,8 @@ pub struct Row {
     /// `setting.label()`.
     pub label: String,
     /// Full-frame seconds: the median of the runs, the subset's time scaled, or (skipped)
-    /// the crop's time scaled.
+    /// the crop's time scaled, or that of the setting of the same method and no more
+    /// effort that was skipped before it (this one would take longer).
     pub seconds: f64,
     /// Whether `seconds` was scaled from the subset.
     pub scaled: bool,
@@ -257,7 +279,18 @@ pub fn run_scene(
     let mut rows = Vec::with_capacity(config.settings.len());
     for setting in &config.settings {
         progress(&format!("{name}: {}", setting.label()));
-        let row = if per_tile(setting.method) {
+        let over = rows
+            .iter()
+            .find(|r: &&Row| r.skipped && setting.at_least(&r.setting));
+        let row = if let Some(cheaper) = over {
+            // A setting of no more effort was predicted over the limit: this one would take
+            // longer still, and predicting it on the crop could itself take that long.
+            Row {
+                skipped: true,
+                runs: Some(0),
+                ..Row::new(*setting, cheaper.seconds, &config.measured)
+            }
+        } else if per_tile(setting.method) {
             // The crop predicts the frame's time: it holds whole tiles and regions, as the
             // frame does, where scattered pixels would each pay for a tile of their own.
             let (crop, crop_pixels) = centre_crop(width, height);

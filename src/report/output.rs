@@ -169,7 +169,7 @@ pub fn markdown(reports: &[SceneReport]) -> String {
             ) else {
                 let _ = writeln!(
                     md,
-                    "| {} | not run (predicted {:.0} s for the frame) | - | - | - | - | - |",
+                    "| {} | not run (predicted at least {:.0} s for the frame) | - | - | - | - | - |",
                     row.label, row.seconds
                 );
                 continue;
