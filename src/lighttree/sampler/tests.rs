@@ -1,6 +1,9 @@
 //! The light-tree sampler's tests.
+use super::importance::SPHERE_PAD;
 use super::*;
+use crate::color::luminance;
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
+use crate::lighttree::tree::Node;
 use crate::math::{Aabb, Cone};
 use crate::sampling::{Rng, Stream};
 
