@@ -116,7 +116,13 @@ fn single_scattering_matches_quadrature_along_every_eye_ray() {
                     quadrature(ray.origin, ray.dir)
                 })
                 .collect();
-            [Method::Brute, Method::Lightcuts, Method::Mdlc].map(|method| {
+            [
+                Method::Brute,
+                Method::Lightcuts,
+                Method::Mdlc,
+                Method::LightBvh,
+            ]
+            .map(|method| {
                 let image = full(&prepared, method, cut);
                 let (mut worst, mut squares) = (0.0f64, 0.0f64);
                 for (px, e) in image.pixels.iter().zip(&exact) {
@@ -133,7 +139,9 @@ fn single_scattering_matches_quadrature_along_every_eye_ray() {
         // (measured: 64 points 0.6% RMS (transmittance) and 1.1% (distance), 512 points
         // 0.05% and 0.03%; the worst pixels are those passing nearest the light, where
         // 1 / r^2 peaks). Unbiased: eight times the points take the error down at least
-        // fourfold, and at 512 it is small.
+        // fourfold, and at 512 it is small. light-bvh draws the one light at every
+        // scattering point only if its importance there, which has no surface cosine, is
+        // positive.
         let (coarse, fine) = (errors(64), errors(512));
         for ((method, rms64, _), (_, rms512, worst512)) in coarse.into_iter().zip(fine) {
             assert!(
@@ -263,7 +271,7 @@ fn bad_medium_keys_are_named() {
     }
     // The region baselines trace eye rays of their own, without the medium.
     let path = dir.write("scene.toml", &base);
-    for method in ["swz94", "fernandez02", "donikian06", "light-bvh"] {
+    for method in ["swz94", "fernandez02", "donikian06"] {
         let err = render_fails(&path, &out, &["--method", method]);
         assert!(err.contains(method) && err.contains("medium"), "{err}");
     }

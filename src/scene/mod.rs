@@ -220,8 +220,7 @@ impl Scene {
 
     /// Why `method` cannot render this scene, if it cannot: the region-based baselines
     /// (`swz94`, `fernandez02`, `donikian06`) trace eye rays of their own, without shutter
-    /// times or a medium; `light-bvh`'s importance weighs clusters by the cosine at a surface,
-    /// which a scattering point in a medium does not have.
+    /// times or a medium; reconstruction's image samples are at one time.
     pub fn unsupported(&self, method: Method) -> Option<String> {
         let own_rays = matches!(
             method,
@@ -231,19 +230,15 @@ impl Scene {
         // visibility is another scene's.
         let what = if (own_rays || method == Method::Reconstruction) && self.geometry.moves() {
             "motion blur (moving meshes with an open shutter)"
-        } else if (own_rays || method == Method::LightBvh) && self.medium.is_some() {
+        } else if own_rays && self.medium.is_some() {
             "a participating medium"
         } else {
             return None;
         };
         Some(format!(
-            "--method {} does not support {what}; use brute, lightcuts, mdlc, power{} or ward91",
-            method.name(),
-            if self.medium.is_some() {
-                ""
-            } else {
-                ", light-bvh"
-            }
+            "--method {} does not support {what}; use brute, lightcuts, mdlc, power, light-bvh \
+             or ward91",
+            method.name()
         ))
     }
 

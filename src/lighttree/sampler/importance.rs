@@ -166,8 +166,14 @@ pub(super) fn importances(
     let b = (l - r2).max(Vec4::ZERO).sqrt();
     let xs = (l - x * x).max(Vec4::ZERO).sqrt();
     // The receiver's cosine lowered by theta_b (pbrt-v4's `CosSubClamped`: 1 when
-    // theta_i <= theta_b), times L.
-    let clamped = inside | x.cmpgt(b);
+    // theta_i <= theta_b), times L. A receiver without a normal, a scattering point in a
+    // medium (`ShadingPoint::in_medium`: its phase function is the same toward every
+    // direction), has cosine 1.
+    let clamped = if n == Vec3::ZERO {
+        Vec4::ZERO.cmple(Vec4::ZERO)
+    } else {
+        inside | x.cmpgt(b)
+    };
     let ci_num = Vec4::select(clamped, Vec4::ONE, (x * b + xs * r).max(Vec4::ZERO));
     let ci_den = Vec4::select(clamped, Vec4::ONE, l_den);
     let (cp_num, cp_den) = match kind {

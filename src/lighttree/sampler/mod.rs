@@ -26,7 +26,9 @@
 //!   directions takes the place of positions, seen from the origin.
 //!
 //! For one light this is exactly lum(I) cos(emitter) cos(receiver) / d^2, its diffuse
-//! unoccluded contribution up to the constant albedo / pi. As in pbrt-v4 the BRDF is left
+//! unoccluded contribution up to the constant albedo / pi. A receiver given no normal (n = 0: a
+//! scattering point in a medium, whose phase function is the same toward every direction)
+//! has cos(theta_i') = 1. As in pbrt-v4 the BRDF is left
 //! out: glossy lobes are not importance-sampled, only the cosine.
 //!
 //! Unbiasedness: every light of a cluster lies in its bounding sphere, so its direction from p

@@ -320,3 +320,24 @@ fn the_importance_is_zero_only_where_the_reference_is_and_agrees_with_it() {
         "{far_off} of {positive} differ by more than 0.1%"
     );
 }
+
+#[test]
+fn a_receiver_without_a_normal_reaches_every_light_that_shines_toward_it() {
+    // A scattering point in a medium (n = 0) has no cosine: every omni and directional light
+    // lights it, and every oriented light whose front faces it.
+    let lights = lights();
+    let sampler = BvhLightSampler::new(&LightTrees::build(&lights, 1, 1));
+    let p = Vec3::new(0.5, -0.2, 0.1);
+    let at = sampler.at(p, Vec3::ZERO);
+    let (reached, dead) = at.light_probabilities();
+    let count = |kind| reached.iter().filter(|l| l.kind == kind).count();
+    assert_eq!(count(LightKind::Omni), lights.omni.len());
+    assert_eq!(count(LightKind::Directional), lights.directional.len());
+    let facing = lights
+        .oriented
+        .iter()
+        .filter(|l| l.normal.dot(p - l.position) > 0.0)
+        .count();
+    assert_eq!(count(LightKind::Oriented), facing);
+    assert!((reached.iter().map(|l| l.p).sum::<f64>() + dead - 1.0).abs() < 1e-12);
+}
