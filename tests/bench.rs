@@ -8,20 +8,7 @@ use common::{Dir, cornell_box, lightcuts, stderr};
 fn bench_writes_the_table_the_json_and_a_plot() {
     let dir = Dir::new();
     let out = dir.path("report");
-    let o = lightcuts(&[
-        "bench",
-        cornell_box().to_str().unwrap(),
-        "--pixels",
-        "60",
-        "--runs",
-        "1",
-        "--width",
-        "24",
-        "--height",
-        "18",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = tiny_bench(&out, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for label in [
@@ -115,8 +102,18 @@ fn bench_refuses_bad_arguments() {
 
 /// `lightcuts bench` on the Cornell box at 24 x 18 with 60 reference pixels and one run
 /// (unless `extra` says how many), into `out`, with `extra` arguments.
+/// `lightcuts bench` on the Cornell box at 24 x 18 with 60 reference pixels, one run per
+/// setting unless `extra` says otherwise, into `out`.
 fn tiny_bench(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
-    let scene = cornell_box();
+    tiny_bench_of(&cornell_box(), out, extra)
+}
+
+/// [`tiny_bench`] on the scene at `scene`.
+fn tiny_bench_of(
+    scene: &std::path::Path,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::Output {
     let mut args = vec![
         "bench",
         scene.to_str().unwrap(),
@@ -249,23 +246,7 @@ fn bench_update_replaces_only_the_rows_measured() {
         std::fs::copy(cornell_box().with_file_name(f), other.join(f)).unwrap();
     }
     let scene = other.join("scene.toml");
-    let o = lightcuts(&[
-        "bench",
-        scene.to_str().unwrap(),
-        "--pixels",
-        "60",
-        "--runs",
-        "1",
-        "--width",
-        "24",
-        "--height",
-        "18",
-        "--methods",
-        "ward91",
-        "--update",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = tiny_bench_of(&scene, &out, &["--methods", "ward91", "--update"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let third = report_json(&out);
     assert_eq!(third[0], second[0]);
