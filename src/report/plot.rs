@@ -13,15 +13,23 @@ use crate::scene::Method;
 
 const SIZE: (u32, u32) = (900, 640);
 
-/// A distinct colour per method, in the order they first appear.
-const COLOURS: [RGBColor; 6] = [
+/// A distinct colour per method, in the order they first appear: the ten of matplotlib's
+/// `tab10` ("Tableau 10"), enough for every method but brute force (which is drawn in a
+/// darker grey than the eighth).
+const COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
+// No two methods' curves share a colour.
+const _: () = assert!(COLOURS.len() + 1 >= Method::ALL.len());
 
 /// Draws the plot of `report` into `path` (PNG).
 pub fn write_plot(path: &Path, report: &SceneReport) -> Result<()> {
