@@ -28,13 +28,14 @@
 //!   to a wall, drawn by power with a tiny probability and by the histograms only once it has
 //!   been drawn, weighed so much in the pixel that drew it that one pixel decided a render's
 //!   RMSE (19% against 2.2% now on the test room, 6.0% against 3.3% on the 20,000-light room,
-//!   docs/benchmarks.md). It costs a descent per importance draw and a walk up the tree per
-//!   draw of another part.
+//!   docs/benchmarks.md). It costs a descent per draw of the importance part and, for
+//!   every draw, a walk up the drawn light's tree.
 //! - N = `--samples` draws per pixel per pass, shared among its eye rays (each at least
-//!   one), each eye ray's stratified over the mixture. Pass 0 only learns; the pixel's value is the mean of
-//!   the estimates of passes 1 on, pass k weighted by k (later passes draw from better pdfs), and it stops after at least `MIN_PASSES` passes once the
-//!   standard error of that mean (from the spread of the pass estimates, in luminance) is at
-//!   most `NOISE` of the larger of its mean and `FLOOR` of the region's mean, or after
+//!   one), each eye ray's stratified over the mixture. Pass 0 only learns; the pixel's value
+//!   is the mean of the estimates of passes 1 on, pass k weighted by k (later passes draw
+//!   from better pdfs), and it stops after at least `MIN_PASSES` passes once the standard
+//!   error of that mean (from the spread of the pass estimates, in luminance) is at most
+//!   `NOISE` of the larger of its mean and `FLOOR` of the region's mean, or after
 //!   `MAX_PASSES`.
 //!
 //! Cost: N to `MAX_PASSES` x N shadow rays per pixel, one per draw, plus per pass and block
