@@ -133,7 +133,8 @@ pub fn markdown(reports: &[SceneReport]) -> String {
         "Written by `lightcuts bench`. Errors are against brute force on the seeded pixels; \
          brute force's full-frame time is its time on those pixels scaled to the frame (an \
          estimate); a time marked * is likewise scaled from the pixels. A time marked (1 run) \
-         is one full-frame run, not repeated because it took longer than `--max-seconds`. \
+         is one full-frame run where other rows of its scene had more: not repeated because it \
+         took longer than `--max-seconds`, or measured by a rerun with `--runs 1`. \
          swz94, fernandez02, donikian06 and reconstruction are predicted from a crop at the \
          frame's centre; a setting predicted to take longer than `--skip-seconds` is not run, \
          and is left out of the plot and the comparisons.\n",
