@@ -285,11 +285,7 @@ pub fn run_scene(
         let row = if let Some(cheaper) = over {
             // A setting of no more effort was predicted over the limit: this one would take
             // longer still, and predicting it on the crop could itself take that long.
-            Row {
-                skipped: true,
-                runs: Some(0),
-                ..Row::new(*setting, cheaper.seconds, &config.measured)
-            }
+            Row::skipped(*setting, cheaper.seconds, &config.measured)
         } else if per_tile(setting.method) {
             // The crop predicts the frame's time: it holds whole tiles and regions, as the
             // frame does, where scattered pixels would each pay for a tile of their own.
@@ -297,11 +293,7 @@ pub fn run_scene(
             let run = render(&prepared, &setting.options(seed, config.threads, crop))?;
             let predicted = run.seconds * frame / crop_pixels as f64;
             if predicted > config.skip_seconds {
-                Row {
-                    skipped: true,
-                    runs: Some(0),
-                    ..Row::new(*setting, predicted, &config.measured)
-                }
+                Row::skipped(*setting, predicted, &config.measured)
             } else {
                 full_frame(&prepared, setting, config, &reference)?
             }
@@ -355,6 +347,15 @@ impl Row {
             relative_rmse: None,
             fraction_over_2_percent: None,
             max_relative_error: None,
+        }
+    }
+
+    /// A row of `setting` not run, its frame predicted to take `seconds`, on `date`.
+    fn skipped(setting: Setting, seconds: f64, date: &str) -> Row {
+        Row {
+            skipped: true,
+            runs: Some(0),
+            ..Row::new(setting, seconds, date)
         }
     }
 
