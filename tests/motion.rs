@@ -1,6 +1,6 @@
 //! Motion blur: an occluder sweeping across a light's shadow ray shadows a floor point for a
-//! known fraction of the shutter, a closed shutter changes nothing, and bad shutter and
-//! motion keys are named.
+//! known fraction of the shutter, a moving emitter lights a floor point by its average over
+//! its path, a closed shutter changes nothing, and bad shutter and motion keys are named.
 
 mod common;
 
@@ -113,6 +113,136 @@ fn a_sweeping_occluder_shadows_for_its_share_of_the_shutter() {
     }
 }
 
+/// The lamp's side (a square facing down), its height over the floor point at the origin,
+/// its emitted radiance (W/(sr m^2), grey) and its area-light samples.
+const LAMP_SIDE: f32 = 10.0;
+const LAMP_HEIGHT: f32 = 200.0;
+const LAMP_RADIANCE: f32 = 50.0;
+const LAMP_SAMPLES: u32 = 4096;
+
+/// The lamp centred at x = `x0`, z = 0, as OBJ text (counter-clockwise seen from below: its
+/// front faces the floor).
+fn lamp(x0: f32) -> String {
+    let (a, b, h) = (x0 - LAMP_SIDE / 2.0, x0 + LAMP_SIDE / 2.0, LAMP_HEIGHT);
+    let s = LAMP_SIDE / 2.0;
+    format!("v {a} {h} -{s}\nv {b} {h} -{s}\nv {b} {h} {s}\nv {a} {h} {s}\nf 1 2 3 4\n")
+}
+
+/// The camera of [`scene_text`] over the floor, lit only by the lamp of [`lamp`], with `mesh`
+/// keys added to the lamp's `[[mesh]]` and `camera` keys to `[camera]`.
+fn lamp_scene(spp: u32, camera: &str, mesh: &str) -> String {
+    format!(
+        "[film]\nwidth = 3\nheight = 3\nspp = {spp}\n\n\
+         [camera]\nposition = [0.0, 100.0, 0.0]\nlook_at = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, -1.0]\nfov_y_deg = 0.5\n{camera}\n\n\
+         [[mesh]]\nobj = \"floor.obj\"\nmaterial = \"floor\"\n\n\
+         [[mesh]]\nobj = \"lamp.obj\"\nmaterial = \"lamp\"\n{mesh}\n\n\
+         [[material]]\nname = \"floor\"\ntype = \"diffuse\"\nalbedo = [{ALBEDO}, {ALBEDO}, {ALBEDO}]\n\n\
+         [[material]]\nname = \"lamp\"\ntype = \"diffuse\"\nalbedo = [0.0, 0.0, 0.0]\nemission = [{LAMP_RADIANCE}, {LAMP_RADIANCE}, {LAMP_RADIANCE}]\n\n\
+         [area_lights]\nsamples = {LAMP_SAMPLES}\n"
+    )
+}
+
+fn prepare_lamp(dir: &Dir, text: &str, x0: f32) -> Prepared {
+    dir.write("floor.obj", FLOOR_OBJ);
+    dir.write("lamp.obj", lamp(x0));
+    let path = dir.write("scene.toml", text);
+    Prepared::new(Scene::load(&path).unwrap(), 2).unwrap()
+}
+
+/// The radiance at the origin under the lamp centred at x = `x0` moving by `dx` along x,
+/// averaged over the shutter: rho / pi times the time average of the integral over the lamp
+/// of L cos cos / r^2 = L h^2 / r^4, by the midpoint rule (400 times, 40 x 40 points over the
+/// lamp: the integrand is smooth and its error far under the tolerances below).
+fn lamp_reference(x0: f32, dx: f32) -> f64 {
+    let (times, cells) = (400, 40);
+    let (h, side) = (LAMP_HEIGHT as f64, LAMP_SIDE as f64);
+    let cell = side / cells as f64;
+    let mut sum = 0.0;
+    for k in 0..times {
+        let centre = x0 as f64 + dx as f64 * (k as f64 + 0.5) / times as f64;
+        for i in 0..cells {
+            for j in 0..cells {
+                let x = centre - side / 2.0 + (i as f64 + 0.5) * cell;
+                let z = -side / 2.0 + (j as f64 + 0.5) * cell;
+                let r2 = x * x + z * z + h * h;
+                sum += h * h / (r2 * r2) * cell * cell;
+            }
+        }
+    }
+    ALBEDO as f64 / std::f64::consts::PI * LAMP_RADIANCE as f64 * sum / times as f64
+}
+
+#[test]
+fn a_moving_emitter_lights_by_its_average_over_the_shutter() {
+    // From x = -100 to 100 straight over the origin, from 100 to 300 off to one side, and a
+    // shorter way toward it: the average differs from the lamp at rest at either end.
+    for (x0, dx) in [(-100.0, 200.0), (100.0, 200.0), (-150.0, 100.0)] {
+        let dir = Dir::new();
+        let expected = lamp_reference(x0, dx);
+        let at_open = lamp_reference(x0, 0.0);
+        assert!(
+            (expected - at_open).abs() > 0.1 * expected,
+            "a path that shows"
+        );
+        let moving = |spp| {
+            let mesh = format!("translate_end = [{dx}, 0.0, 0.0]");
+            prepare_lamp(&dir, &lamp_scene(spp, "shutter = [0.0, 1.0]", &mesh), x0)
+        };
+        // Brute force: 4,096 stratified samples over the lamp at each of 1,024 times (the
+        // base-7 radical inverse under a random shift: its discrepancy, not strata, sets the
+        // error, about 0.5% at 256 times where the integrand varies sevenfold along the
+        // path) sum a smooth integrand, to within 0.3%.
+        let got = image(&moving(1024), Method::Brute).pixels[4][0] as f64;
+        assert!(
+            (got / expected - 1.0).abs() < 0.003,
+            "brute force, lamp from {x0} moved by {dx}: {got}, expected {expected}"
+        );
+        // Lightcuts against brute force with the same 64 eye rays: nothing blocks the lamp,
+        // so only the representatives' geometry errs, each cluster's error under its bound
+        // of 2% of the estimate, and a shading point has one time, where its lights are.
+        let prepared = moving(64);
+        let brute = image(&prepared, Method::Brute).pixels[4][0] as f64;
+        let got = image(&prepared, Method::Lightcuts).pixels[4][0] as f64;
+        assert!(
+            (got / brute - 1.0).abs() < 0.02,
+            "lightcuts, lamp from {x0} moved by {dx}: {got}, brute force {brute}"
+        );
+    }
+}
+
+#[test]
+fn a_moving_emitter_behind_a_closed_shutter_is_the_emitter_at_rest_bit_for_bit() {
+    let dir = Dir::new();
+    let wide = |text: String| text.replace("fov_y_deg = 0.5", "fov_y_deg = 120.0");
+    let renders = |camera: &str, mesh: &str| {
+        let prepared = prepare_lamp(&dir, &wide(lamp_scene(4, camera, mesh)), -30.0);
+        [Method::Brute, Method::Lightcuts, Method::Mdlc].map(|m| image(&prepared, m).pixels)
+    };
+    let at_rest = renders("", "");
+    assert_eq!(
+        renders("shutter = [0.0, 0.0]", "translate_end = [100.0, 0.0, 0.0]"),
+        at_rest
+    );
+    // Open, the lamp moves (mdlc refuses it: see bad_shutters_and_motions_name_the_key).
+    let prepared = prepare_lamp(
+        &dir,
+        &wide(lamp_scene(
+            4,
+            "shutter = [0.0, 1.0]",
+            "translate_end = [100.0, 0.0, 0.0]",
+        )),
+        -30.0,
+    );
+    for method in [Method::Brute, Method::Lightcuts] {
+        assert_ne!(image(&prepared, method).pixels, at_rest[0], "{method:?}");
+    }
+    // One and two threads.
+    for method in [Method::Brute, Method::Lightcuts] {
+        let with = |threads| full_frame_pixels(&prepared, method, threads);
+        assert_eq!(with(1), with(2), "{method:?}");
+    }
+}
+
 #[test]
 fn a_closed_shutter_renders_the_scene_at_rest_bit_for_bit() {
     let dir = Dir::new();
@@ -195,16 +325,13 @@ fn bad_shutters_and_motions_name_the_key() {
             "{camera} {mesh}: {err}"
         );
     }
-    // A moving emitter, and instant radiosity with motion: refused, not silently wrong.
-    let emissive = scene_text(4, "shutter = [0.0, 1.0]", "translate_end = [1.0, 0.0, 0.0]")
-        .replace(
-            "[[mesh]]\nobj = \"occluder.obj\"\nmaterial = \"floor\"",
-            "[[mesh]]\nobj = \"occluder.obj\"\nmaterial = \"lamp\"",
-        )
-        + "\n[[material]]\nname = \"lamp\"\ntype = \"diffuse\"\nalbedo = [0.5, 0.5, 0.5]\nemission = [1.0, 1.0, 1.0]\n";
-    let err = fails(&dir, &emissive, &[]);
+    // Instant radiosity with motion, and mdlc with a moving emitter: refused, not silently
+    // wrong.
+    dir.write("lamp.obj", lamp(0.0));
+    let lamp = lamp_scene(4, "shutter = [0.0, 1.0]", "translate_end = [1.0, 0.0, 0.0]");
+    let err = fails(&dir, &lamp, &["--method", "mdlc"]);
     assert!(
-        err.contains("translate_end") && err.contains("emissive"),
+        err.contains("mdlc") && err.contains("moving emitters"),
         "{err}"
     );
     let indirect = scene_text(4, "shutter = [0.0, 1.0]", "translate_end = [1.0, 0.0, 0.0]")

@@ -45,6 +45,7 @@ struct Piece {
 /// intensity is the radiance at its point, scaled per channel so that the piece's samples sum
 /// exactly to its energy. A piece too dim to receive a sample hands its energy to the next
 /// sample placed (or the last, at the end), so the total is exactly the sum of the pieces.
+/// Sampled at shutter open; [`area_lights_moving`] also gives where each sample goes.
 pub fn area_lights(
     geometry: &Geometry,
     materials: &[Material],
@@ -52,9 +53,23 @@ pub fn area_lights(
     samples: u32,
     seed: u64,
 ) -> Vec<OrientedLight> {
+    area_lights_moving(geometry, materials, textures, samples, seed).0
+}
+
+/// [`area_lights`] and each light's displacement over the shutter, the motion of its point
+/// of its triangle (empty in a static scene: see [`LightSet::motion`](crate::lights::LightSet::motion)).
+/// A moving emitter carries its samples with it, so that at every time they sample the
+/// emitter where it is; only translation moves meshes, so their normals stay.
+pub fn area_lights_moving(
+    geometry: &Geometry,
+    materials: &[Material],
+    textures: &[Texture],
+    samples: u32,
+    seed: u64,
+) -> (Vec<OrientedLight>, Vec<Vec3>) {
     let pieces = pieces(geometry, materials, textures);
     if samples == 0 || pieces.is_empty() {
-        return Vec::new();
+        return (Vec::new(), Vec::new());
     }
     // Power CDF in f64: millions of triangles must not lose the small ones to rounding.
     let mut cdf = Vec::with_capacity(pieces.len());
@@ -77,6 +92,8 @@ pub fn area_lights(
     }
 
     let mut lights = Vec::with_capacity(n);
+    let mut motion = Vec::new();
+    let moves = geometry.moves();
     let mut pending = Vec3::ZERO;
     let mut radiances = Vec::new();
     for (p, &count) in pieces.iter().zip(&counts) {
@@ -102,6 +119,9 @@ pub fn area_lights(
             let [a, b, c] = p.corners;
             let bary = a * (1.0 - s1 - s2) + b * s1 + c * s2;
             radiances.push(emitted(geometry, material, textures, p.tri, bary));
+            if moves {
+                motion.push(geometry.motion_at(p.tri, bary.x, bary.y));
+            }
             lights.push(OrientedLight {
                 position: geometry.point(p.tri, bary.x, bary.y),
                 normal,
@@ -125,7 +145,7 @@ pub fn area_lights(
     if let Some(last) = lights.last_mut() {
         last.intensity += pending;
     }
-    lights
+    (lights, motion)
 }
 
 /// The emitted radiance of triangle `tri` at barycentrics `bary`.

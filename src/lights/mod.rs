@@ -12,7 +12,7 @@ pub use crate::scene::{
     DirectionalLight, Environment, IndirectSettings, LatLong, LightCounts, LightKind, LightSet,
     OmniLight, OrientedLight, PerType, Sky, TURBIDITY_RANGE,
 };
-pub use area::area_lights;
+pub use area::{area_lights, area_lights_moving};
 pub use environment::Partition;
 pub use indirect::{IndirectStats, Origins, Source, SourceCounts, instant_radiosity};
 pub use sampler::{LightSampler, PowerDistribution, SampledLight};

@@ -175,12 +175,19 @@ impl LightTrees {
             .iter()
             .map(|l| leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z)))
             .collect();
+        // A moving light's leaf holds it at every time of the shutter: its box spans both
+        // ends of its (linear) path, and every bound over the box holds at any time.
+        let path = |i: usize, p: Vec3| match lights.motion.get(i) {
+            Some(&d) => Aabb::point(p).union(Aabb::point(p + d)),
+            None => Aabb::point(p),
+        };
         let oriented: Vec<Node> = lights
             .oriented
             .iter()
-            .map(|l| Node {
+            .enumerate()
+            .map(|(i, l)| Node {
                 clamp_distance_squared: l.clamp_distance_squared,
-                ..leaf(l.intensity, Aabb::point(l.position), Cone::of(l.normal))
+                ..leaf(l.intensity, path(i, l.position), Cone::of(l.normal))
             })
             .collect();
         let directional = lights
@@ -271,6 +278,45 @@ mod tests {
             intensity: Vec3::ONE,
         });
         set
+    }
+
+    #[test]
+    fn a_moving_light_is_inside_its_leaf_and_every_ancestor_at_every_time() {
+        let mut set = lights(500);
+        let mut rng = Rng::new(4, Stream::Camera, &[]);
+        // Half the lights move, some far (across the whole set), some not at all.
+        set.motion = (0..set.oriented.len())
+            .map(|i| match i % 4 {
+                0 | 1 => Vec3::ZERO,
+                2 => (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * 2.0,
+                _ => (Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) - 0.5) * 40.0,
+            })
+            .collect();
+        let trees = LightTrees::build(&set, 1, 1);
+        let tree = trees.oriented.as_ref().expect("oriented lights");
+        let mut parent = vec![u32::MAX; tree.nodes.len()];
+        for (i, node) in tree.nodes.iter().enumerate() {
+            if let Some([a, b]) = node.children {
+                (parent[a as usize], parent[b as usize]) = (i as u32, i as u32);
+            }
+        }
+        let times = [0.0, 1.0, 0.5, 1.0 / 3.0, 0.999_999_9, 1e-7, 0.123_456_7];
+        for i in 0..set.oriented.len() {
+            for &t in &times {
+                let p = set.oriented_at(i, t).position;
+                let mut node = i as u32;
+                while node != u32::MAX {
+                    let b = tree.nodes[node as usize].bbox;
+                    assert!(
+                        p.cmpge(b.min).all() && p.cmple(b.max).all(),
+                        "light {i} at time {t}: {p} outside node {node} {b:?}"
+                    );
+                    node = parent[node as usize];
+                }
+            }
+        }
+        // Static lights keep the boxes they had: a point.
+        assert_eq!(tree.nodes[0].bbox, Aabb::point(set.oriented[0].position));
     }
 
     #[test]

@@ -8,7 +8,7 @@ use std::time::Instant;
 use crate::embree;
 use crate::error::Result;
 use crate::lights::{
-    IndirectStats, LightSet, Origins, Partition, PowerDistribution, Source, area_lights,
+    IndirectStats, LightSet, Origins, Partition, PowerDistribution, Source, area_lights_moving,
     instant_radiosity,
 };
 use crate::lighttree::LightTrees;
@@ -44,13 +44,14 @@ impl Prepared {
         let mut origins = Origins::default();
         let mut lights = scene.lights.clone();
         origins.mark(&lights, Source::Light);
-        lights.oriented.extend(area_lights(
+        let (area, motion) = area_lights_moving(
             &scene.geometry,
             &scene.materials,
             &scene.textures,
             scene.area_light_samples,
             scene.seed,
-        ));
+        );
+        lights.extend_oriented(area, motion);
         origins.mark(&lights, Source::Area);
         if let Some(e) = &scene.environment {
             lights
@@ -76,7 +77,7 @@ impl Prepared {
             &scene.indirect,
             scene.seed,
         );
-        lights.oriented.extend(vpls);
+        lights.extend_oriented(vpls, Vec::new());
         let lights_seconds = start.elapsed().as_secs_f64();
         Ok(Prepared {
             scene,

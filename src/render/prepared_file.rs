@@ -243,6 +243,13 @@ fn read_checked(
 /// representatives among the leaves. A decoded file with a sound checksum passes; this
 /// keeps a file that was made to fit from panicking a render.
 fn check_trees(lights: &LightSet, trees: &LightTrees, sets: usize) -> Result<(), String> {
+    if !lights.motion.is_empty() && lights.motion.len() != lights.oriented.len() {
+        return Err(format!(
+            "{} light motions for {} oriented lights",
+            lights.motion.len(),
+            lights.oriented.len()
+        ));
+    }
     let kinds: [(&str, usize, &Option<LightTree>); 3] = [
         ("omni", lights.omni.len(), &trees.omni),
         ("oriented", lights.oriented.len(), &trees.oriented),
@@ -298,6 +305,7 @@ pub fn layout_probe() -> [u8; 32] {
             direction: -Vec3::Z,
             intensity: Vec3::splat(3.0),
         }],
+        motion: vec![Vec3::ZERO, Vec3::X],
     };
     let trees = LightTrees::build(&lights, 7, 2);
     let bytes = postcard::to_allocvec(&PayloadRef {

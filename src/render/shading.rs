@@ -147,7 +147,7 @@ impl<'a> ShadingPoint<'a> {
         let i = index as usize;
         match kind {
             LightKind::Omni => self.omni(&lights.omni[i]),
-            LightKind::Oriented => self.oriented(&lights.oriented[i]),
+            LightKind::Oriented => self.oriented(&lights.oriented_at(i, self.time)),
             LightKind::Directional => self.directional(&lights.directional[i]),
         }
     }
@@ -172,8 +172,9 @@ impl<'a> ShadingPoint<'a> {
         for l in &lights.omni {
             visit(self.omni(l), l.intensity);
         }
-        for l in &lights.oriented {
-            visit(self.oriented(l), l.intensity);
+        for i in 0..lights.oriented.len() {
+            let l = lights.oriented_at(i, self.time);
+            visit(self.oriented(&l), l.intensity);
         }
         for l in &lights.directional {
             visit(self.directional(l), l.intensity);

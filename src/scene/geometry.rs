@@ -69,6 +69,17 @@ impl Geometry {
         a * (1.0 - b1 - b2) + b * b1 + c * b2
     }
 
+    /// The displacement over the shutter of the point at barycentrics `b1`, `b2` of
+    /// triangle `tri` (zero in a static scene): vertices moving linearly carry every point
+    /// of their triangle linearly, by the interpolated displacement.
+    pub fn motion_at(&self, tri: usize, b1: f32, b2: f32) -> Vec3 {
+        if self.motion.is_empty() {
+            return Vec3::ZERO;
+        }
+        let [a, b, c] = self.triangles[tri].map(|i| self.motion[i as usize]);
+        a * (1.0 - b1 - b2) + b * b1 + c * b2
+    }
+
     /// The interpolated texture coordinate at barycentrics `b1`, `b2`.
     pub fn uv(&self, tri: usize, b1: f32, b2: f32) -> Vec2 {
         let [a, b, c] = self.triangles[tri].map(|i| self.uvs[i as usize]);

@@ -71,6 +71,11 @@ pub struct LightSet {
     pub oriented: Vec<OrientedLight>,
     /// Directional lights.
     pub directional: Vec<DirectionalLight>,
+    /// Empty where no light moves; else one displacement per oriented light, scene units:
+    /// oriented light i is at `oriented[i].position` at shutter open and moves linearly to
+    /// `position + motion[i]` at shutter close (the area lights of a moving emitter, which
+    /// move with its triangles; zero for every other light).
+    pub motion: Vec<Vec3>,
 }
 
 /// One value for each of the three light types: the trees, the counts, where each light
@@ -157,6 +162,40 @@ impl LightSet {
     /// Whether there are no lights at all.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// Oriented light `i` at shutter time `time` (a fraction of the shutter, 0 to 1): where
+    /// its emitter has carried it. At time 0, or with nothing moving, the light as stored.
+    #[inline]
+    pub fn oriented_at(&self, i: usize, time: f32) -> OrientedLight {
+        let mut light = self.oriented[i];
+        if let Some(&d) = self.motion.get(i) {
+            // Rounding is monotone: p + fl(t d) stays within [p, p + d] per component for t
+            // in [0, 1], so the light tree's box over both ends holds it at every time.
+            light.position += time * d;
+        }
+        light
+    }
+
+    /// Appends oriented lights with their displacements over the shutter (`motion` empty,
+    /// or one per light: see [`LightSet::motion`]).
+    pub fn extend_oriented(&mut self, lights: Vec<OrientedLight>, motion: Vec<Vec3>) {
+        debug_assert!(motion.is_empty() || motion.len() == lights.len());
+        if !motion.is_empty() || !self.motion.is_empty() {
+            self.motion.resize(self.oriented.len(), Vec3::ZERO);
+            if motion.is_empty() {
+                self.motion
+                    .resize(self.oriented.len() + lights.len(), Vec3::ZERO);
+            } else {
+                self.motion.extend(motion);
+            }
+        }
+        self.oriented.extend(lights);
+    }
+
+    /// Whether any light moves during the shutter.
+    pub fn moves(&self) -> bool {
+        self.motion.iter().any(|d| *d != Vec3::ZERO)
     }
 }
 

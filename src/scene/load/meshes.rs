@@ -114,7 +114,6 @@ pub(super) fn meshes(
             None => None,
         };
         let base = geometry.positions.len() as u32;
-        let first_triangle = geometry.triangles.len();
         let displacement = match &section.translate_end {
             None => Vec3::ZERO,
             Some(t) => {
@@ -152,21 +151,6 @@ pub(super) fn meshes(
             };
             geometry.triangles.push(t.map(|i| i + base));
             geometry.triangle_materials.push(index as u32);
-        }
-        // Area lights are sampled once, at shutter open: an emitter that moves would
-        // leave its light behind.
-        if displacement != Vec3::ZERO
-            && geometry.triangle_materials[first_triangle..]
-                .iter()
-                .any(|&m| materials[m as usize].emission.max_element() > 0.0)
-        {
-            return Err(at(
-                mesh.span(),
-                format!(
-                    "[[mesh]] translate_end: '{}' has emissive faces, and moving emitters are not supported (their area lights would stay at the shutter-open position)",
-                    section.obj
-                ),
-            ));
         }
     }
     Ok(Meshes {
