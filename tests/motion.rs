@@ -197,16 +197,21 @@ fn a_moving_emitter_lights_by_its_average_over_the_shutter() {
             (got / expected - 1.0).abs() < 0.003,
             "brute force, lamp from {x0} moved by {dx}: {got}, expected {expected}"
         );
-        // Lightcuts against brute force with the same 64 eye rays: nothing blocks the lamp,
-        // so only the representatives' geometry errs, each cluster's error under its bound
-        // of 2% of the estimate, and a shading point has one time, where its lights are.
+        // Lightcuts and mdlc against brute force with the same 64 eye rays: nothing blocks
+        // the lamp, so only the representatives err, each cluster's (pair's) error under its
+        // bound of 2% of the estimate. A shading point has one time, where its lights are; a
+        // pair's gather cluster spans an eighth of the shutter at most (`TIME_SLOTS`), over
+        // which the bound follows the lamp. (Bounding the lamp over the whole shutter and
+        // clustering gather points across it gave mdlc 13% here, whatever the threshold.)
         let prepared = moving(64);
         let brute = image(&prepared, Method::Brute).pixels[4][0] as f64;
-        let got = image(&prepared, Method::Lightcuts).pixels[4][0] as f64;
-        assert!(
-            (got / brute - 1.0).abs() < 0.02,
-            "lightcuts, lamp from {x0} moved by {dx}: {got}, brute force {brute}"
-        );
+        for method in [Method::Lightcuts, Method::Mdlc] {
+            let got = image(&prepared, method).pixels[4][0] as f64;
+            assert!(
+                (got / brute - 1.0).abs() < 0.02,
+                "{method:?}, lamp from {x0} moved by {dx}: {got}, brute force {brute}"
+            );
+        }
     }
 }
 
@@ -223,7 +228,7 @@ fn a_moving_emitter_behind_a_closed_shutter_is_the_emitter_at_rest_bit_for_bit()
         renders("shutter = [0.0, 0.0]", "translate_end = [100.0, 0.0, 0.0]"),
         at_rest
     );
-    // Open, the lamp moves (mdlc refuses it: see bad_shutters_and_motions_name_the_key).
+    // Open, the lamp moves.
     let prepared = prepare_lamp(
         &dir,
         &wide(lamp_scene(
@@ -233,11 +238,14 @@ fn a_moving_emitter_behind_a_closed_shutter_is_the_emitter_at_rest_bit_for_bit()
         )),
         -30.0,
     );
-    for method in [Method::Brute, Method::Lightcuts] {
-        assert_ne!(image(&prepared, method).pixels, at_rest[0], "{method:?}");
+    for (method, rest) in [Method::Brute, Method::Lightcuts, Method::Mdlc]
+        .iter()
+        .zip(&at_rest)
+    {
+        assert_ne!(&image(&prepared, *method).pixels, rest, "{method:?}");
     }
     // One and two threads.
-    for method in [Method::Brute, Method::Lightcuts] {
+    for method in [Method::Brute, Method::Lightcuts, Method::Mdlc] {
         let with = |threads| full_frame_pixels(&prepared, method, threads);
         assert_eq!(with(1), with(2), "{method:?}");
     }
@@ -325,15 +333,7 @@ fn bad_shutters_and_motions_name_the_key() {
             "{camera} {mesh}: {err}"
         );
     }
-    // Instant radiosity with motion, and mdlc with a moving emitter: refused, not silently
-    // wrong.
-    dir.write("lamp.obj", lamp(0.0));
-    let lamp = lamp_scene(4, "shutter = [0.0, 1.0]", "translate_end = [1.0, 0.0, 0.0]");
-    let err = fails(&dir, &lamp, &["--method", "mdlc"]);
-    assert!(
-        err.contains("mdlc") && err.contains("moving emitters"),
-        "{err}"
-    );
+    // Instant radiosity with motion: refused, not silently wrong.
     let indirect = scene_text(4, "shutter = [0.0, 1.0]", "translate_end = [1.0, 0.0, 0.0]")
         + "\n[indirect]\nvpls = 100\n";
     let err = fails(&dir, &indirect, &[]);

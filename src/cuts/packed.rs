@@ -102,8 +102,10 @@ pub struct PackedTree<'a> {
 }
 
 impl<'a> PackedTree<'a> {
-    /// Packs `tree`.
-    pub fn new(tree: &'a LightTree) -> PackedTree<'a> {
+    /// Packs `tree` for receivers at shutter times in `times` (fractions of the shutter):
+    /// each node's box around where its lights are over those times
+    /// ([`LightTree::bbox_over`]; the node's own box where nothing moves).
+    pub fn new(tree: &'a LightTree, times: [f32; 2]) -> PackedTree<'a> {
         let root_id = tree.root();
         // Depth-first (pre-order) slots of the clusters: a cluster's first child's subtree
         // follows it, then its second's.
@@ -118,9 +120,15 @@ impl<'a> PackedTree<'a> {
                 stack.push(a);
             }
         }
-        let pack = |i: u32| PackedNode {
-            pair: slot[i as usize],
-            ..PackedNode::new(&tree.nodes[i as usize])
+        let pack = |i: u32| {
+            let node = Node {
+                bbox: tree.bbox_over(i, times),
+                ..tree.nodes[i as usize]
+            };
+            PackedNode {
+                pair: slot[i as usize],
+                ..PackedNode::new(&node)
+            }
         };
         let pairs = order
             .iter()
@@ -159,9 +167,15 @@ pub struct PackedTrees<'a> {
 }
 
 impl<'a> PackedTrees<'a> {
-    /// Packs every tree of `trees`.
+    /// Packs every tree of `trees` for receivers at any time.
     pub fn new(trees: &'a LightTrees) -> PackedTrees<'a> {
-        let pack = |t: &'a Option<LightTree>| t.as_ref().map(PackedTree::new);
+        Self::over(trees, [0.0, 1.0])
+    }
+
+    /// Packs every tree of `trees` for receivers at shutter times in `times`
+    /// ([`PackedTree::new`]).
+    pub fn over(trees: &'a LightTrees, times: [f32; 2]) -> PackedTrees<'a> {
+        let pack = |t: &'a Option<LightTree>| t.as_ref().map(|t| PackedTree::new(t, times));
         PackedTrees {
             by_kind: [
                 pack(&trees.omni),

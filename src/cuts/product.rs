@@ -138,6 +138,21 @@ fn split_light(kind: LightKind, g: &GatherNode, l: &Node) -> bool {
 /// trees `lights` and returns its estimate of the pixel's reflected radiance (strengths
 /// included). Refinement stops when every pair's bound is at most `settings.threshold` times
 /// the estimate plus `direct` (the luminance the pixel has besides reflected light).
+/// Node `node` of `tree` as the pairs with gather points of shutter times `times` see it:
+/// its box around where its lights are over those times
+/// ([`LightTree::bbox_over`]; the node itself where nothing moves).
+fn at_times(tree: &LightTree, node: u32, times: [f32; 2]) -> Node {
+    let n = tree.nodes[node as usize];
+    if tree.moves() {
+        Node {
+            bbox: tree.bbox_over(node, times),
+            ..n
+        }
+    } else {
+        n
+    }
+}
+
 /// What the bounds see of node `node` of `tree`: a box of points with cones of normals and
 /// views, the tree's material and the largest reflectance.
 fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
@@ -193,7 +208,8 @@ pub fn select_product_cut(
                          total: &mut Vec3| {
             stats.nodes_visited += 1;
             let (gtree, ltree) = (&gather.trees[gt as usize], light_tree(lt));
-            let (gn, ln) = (&gtree.nodes[g as usize], &ltree.nodes[l as usize]);
+            let gn = &gtree.nodes[g as usize];
+            let ln = &at_times(ltree, l, gn.time);
             let exact = gn.children.is_none() && ln.children.is_none();
             let bound = if exact {
                 0.0
@@ -259,10 +275,8 @@ pub fn select_product_cut(
                 s.rays.release(parent.ray);
                 let gtree: &GatherTree = &gather.trees[parent.gather_tree as usize];
                 let ltree: &LightTree = light_tree(parent.light_tree);
-                let (gn, ln) = (
-                    &gtree.nodes[parent.gather as usize],
-                    &ltree.nodes[parent.light as usize],
-                );
+                let gn = &gtree.nodes[parent.gather as usize];
+                let ln = &at_times(ltree, parent.light, gn.time);
                 // A child whose representative pair is the parent's reuses its value.
                 let shared = Some((parent.rep, parent.rep_mg, parent.rep_clamped, parent.ray));
                 let children: [(u32, u32); 2] = if split_light(ltree.kind, gn, ln) {

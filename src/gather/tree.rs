@@ -38,6 +38,8 @@ pub struct GatherNode {
     pub view: Cone,
     /// Diffuse reflectance, per channel the largest of its points' (texture applied).
     pub kd: Vec3,
+    /// The earliest and the latest shutter time of its points (fractions of the shutter).
+    pub time: [f32; 2],
     /// Children, or `None` for a leaf.
     pub children: Option<[u32; 2]>,
 }
@@ -45,10 +47,20 @@ pub struct GatherNode {
 impl GatherNode {
     /// The leaf of one gather point: at `p` with unit normal `n` (turned to the viewer) and
     /// unit direction `wo` toward the viewer, diffuse reflectance `kd` and strength
-    /// `strength`; a point in a medium (`volume`) scatters toward every direction, so its cone
-    /// of "normals" is the whole sphere and its cosine is bounded by 1.
-    pub fn leaf(strength: f32, p: Vec3, n: Vec3, wo: Vec3, kd: Vec3, volume: bool) -> GatherNode {
+    /// `strength`, at shutter time `time`; a point in a medium (`volume`) scatters toward
+    /// every direction, so its cone of "normals" is the whole sphere and its cosine is
+    /// bounded by 1.
+    pub fn leaf(
+        strength: f32,
+        p: Vec3,
+        n: Vec3,
+        wo: Vec3,
+        kd: Vec3,
+        volume: bool,
+        time: f32,
+    ) -> GatherNode {
         GatherNode {
+            time: [time; 2],
             strength,
             bbox: Aabb::point(p),
             normal: if volume {
@@ -78,6 +90,7 @@ impl Clustered for GatherNode {
             normal: union.cone,
             view: a.view.union(b.view),
             kd: a.kd.max(b.kd),
+            time: [a.time[0].min(b.time[0]), a.time[1].max(b.time[1])],
             children: Some(children),
         }
     }
@@ -124,17 +137,28 @@ pub struct GatherForest<'a> {
 impl<'a> GatherForest<'a> {
     /// The gather trees of pixel `pixel`'s gather points, given as each point's material and
     /// leaf ([`GatherNode::leaf`]) in the pixel's order; representatives drawn from `seed`
-    /// and the pixel.
-    pub fn build(points: &[(&'a Material, GatherNode)], seed: u64, pixel: u64) -> GatherForest<'a> {
+    /// and the pixel. With `slots` > 1 the points of each material are also split by shutter
+    /// time into `slots` equal intervals, a tree each
+    /// ([`TIME_SLOTS`](crate::lighttree::TIME_SLOTS)).
+    pub fn build(
+        points: &[(&'a Material, GatherNode)],
+        seed: u64,
+        pixel: u64,
+        slots: usize,
+    ) -> GatherForest<'a> {
         let mut trees: Vec<GatherTree<'a>> = Vec::new();
-        let mut groups: Vec<(&'a Material, Vec<u32>)> = Vec::new();
-        for (i, (material, _)) in points.iter().enumerate() {
-            match groups.iter_mut().find(|(m, _)| std::ptr::eq(*m, *material)) {
-                Some((_, members)) => members.push(i as u32),
-                None => groups.push((material, vec![i as u32])),
+        let mut groups: Vec<(&'a Material, usize, Vec<u32>)> = Vec::new();
+        for (i, (material, leaf)) in points.iter().enumerate() {
+            let slot = ((leaf.time[0] * slots as f32) as usize).min(slots - 1);
+            match groups
+                .iter_mut()
+                .find(|(m, s, _)| std::ptr::eq(*m, *material) && *s == slot)
+            {
+                Some((_, _, members)) => members.push(i as u32),
+                None => groups.push((material, slot, vec![i as u32])),
             }
         }
-        for (g, (material, members)) in groups.into_iter().enumerate() {
+        for (g, (material, _, members)) in groups.into_iter().enumerate() {
             trees.push(GatherTree::build(material, members, points, seed, pixel, g));
         }
         GatherForest { trees }
@@ -227,11 +251,11 @@ mod tests {
             .map(|p| {
                 (
                     p.material,
-                    GatherNode::leaf(p.strength, p.p, p.n, p.wo, p.kd, false),
+                    GatherNode::leaf(p.strength, p.p, p.n, p.wo, p.kd, false, 0.0),
                 )
             })
             .collect();
-        let forest = GatherForest::build(&leaves, 1, 7);
+        let forest = GatherForest::build(&leaves, 1, 7, 1);
         // Materials in the order they first appear: a (point 1), then b... point 0 is b.
         assert_eq!(forest.trees.len(), 2);
         assert!(std::ptr::eq(forest.trees[0].material, &b));
@@ -272,7 +296,7 @@ mod tests {
         }
         assert!(seen.iter().all(|&s| s));
         // A point in a medium: every direction is a "normal".
-        let volume = GatherNode::leaf(1.0, Vec3::ZERO, Vec3::ZERO, Vec3::X, Vec3::ONE, true);
+        let volume = GatherNode::leaf(1.0, Vec3::ZERO, Vec3::ZERO, Vec3::X, Vec3::ONE, true, 0.0);
         assert!(volume.normal.contains(-Vec3::Z) && volume.normal.contains(Vec3::Y));
     }
 }

@@ -19,5 +19,6 @@ pub use locally_ordered::{RADIUS, locally_ordered};
 pub use representatives::Representatives;
 pub use sampler::{BvhAt, BvhLightSampler};
 pub use tree::{
-    ANGULAR_WEIGHT, Builder, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TreeSizes,
+    ANGULAR_WEIGHT, Builder, LightTree, LightTrees, MAX_REPRESENTATIVE_SETS, Node, TIME_SLOTS,
+    TreeSizes,
 };

@@ -64,6 +64,18 @@ pub const MAX_REPRESENTATIVE_SETS: usize = 64;
 /// more error; docs/benchmarks.md, "Tree builders").
 pub const ANGULAR_WEIGHT: f32 = 0.125;
 
+/// The shutter-time intervals over which the cuts bound moving lights
+/// ([`LightTree::bbox_over`]) where emitters move: lightcuts packs its trees once per
+/// interval, and mdlc splits a pixel's gather points by them, a gather tree each (its
+/// gather builder clusters by position and normal only, so without the split every cluster
+/// would span the whole shutter and every bound a light's whole path). On a lamp crossing a
+/// floor at 64 eye rays per pixel, mdlc's relative RMSE against brute force is 13.5%, 1.9%,
+/// 0.71%, 0.56% and 0.15% at 1, 4, 8, 16 and 32 intervals; on the roulette table with its
+/// balls glowing, 1.6%, 1.4%, 1.4%, 2.0% and 3.1% (more intervals, more pairs of smaller
+/// clusters, whose errors add): docs/benchmarks.md, "Moving emitters". A power of two, so
+/// that a time's interval (time times this, rounded down) is exact.
+pub const TIME_SLOTS: usize = 8;
+
 /// The binary tree of one light type.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct LightTree {
@@ -76,6 +88,9 @@ pub struct LightTree {
     /// their errors average out within the pixel instead of repeating); node i < the number
     /// of lights is light i.
     representatives: Representatives,
+    /// Empty when no light of the tree moves; else each node's boxes around its lights'
+    /// positions at shutter open and at shutter close (`nodes[i].bbox` holds both).
+    ends: Vec<[Aabb; 2]>,
 }
 
 /// How the trees are clustered.
@@ -125,7 +140,57 @@ impl LightTree {
             kind,
             nodes,
             representatives,
+            ends: Vec::new(),
         })
+    }
+
+    /// Records where each node's lights are at shutter open and close: light i at
+    /// `open(i)` and `close(i)`, moving linearly between them (see
+    /// [`LightTree::bbox_over`]).
+    fn track(&mut self, open: impl Fn(usize) -> Vec3, close: impl Fn(usize) -> Vec3) {
+        let n = self.nodes.len().div_ceil(2);
+        let mut ends: Vec<[Aabb; 2]> = Vec::with_capacity(self.nodes.len());
+        ends.extend((0..n).map(|i| [Aabb::point(open(i)), Aabb::point(close(i))]));
+        // Clusters follow their children: one pass in node order.
+        for node in &self.nodes[n..] {
+            let [a, b] = node.children.expect("clusters follow the leaves");
+            let ([oa, ca], [ob, cb]) = (ends[a as usize], ends[b as usize]);
+            ends.push([oa.union(ob), ca.union(cb)]);
+        }
+        self.ends = ends;
+    }
+
+    /// The box around `node`'s lights at every time of `[t0, t1]` (fractions of the
+    /// shutter, 0 <= t0 <= t1 <= 1): the node's box where nothing moves.
+    ///
+    /// A light moving linearly from p to p + d is at p + t d; a box's corners interpolated
+    /// between the box of the lights at open (B0) and at close (B1) are linear bounds of
+    /// every one of them, (1 - t) B0.min + t B1.min <= p + t d, so at time t the lights are
+    /// inside lerp(B0, B1, t), and over [t0, t1] inside the union of that box at t0 and at
+    /// t1 (its corners move along straight lines). Padded by a millionth of the coordinates'
+    /// magnitude for rounding (a light's position at t is p + fl(t d), within a few ulps),
+    /// and never larger than the node's box over the whole shutter.
+    pub fn bbox_over(&self, node: u32, [t0, t1]: [f32; 2]) -> Aabb {
+        let bbox = self.nodes[node as usize].bbox;
+        let Some(&[open, close]) = self.ends.get(node as usize) else {
+            return bbox;
+        };
+        let at = |t: f32| Aabb {
+            min: open.min + t * (close.min - open.min),
+            max: open.max + t * (close.max - open.max),
+        };
+        let b = at(t0).union(at(t1));
+        let pad = 1e-6 * bbox.min.abs().max(bbox.max.abs()).max_element();
+        Aabb {
+            min: (b.min - pad).max(bbox.min),
+            max: (b.max + pad).min(bbox.max),
+        }
+    }
+
+    /// Whether any light of the tree moves (its nodes' boxes over time ranges are tighter
+    /// than over the whole shutter).
+    pub fn moves(&self) -> bool {
+        !self.ends.is_empty()
     }
 
     /// The representative of `node` in representative set `set` (taken modulo the number of
@@ -200,22 +265,27 @@ impl LightTrees {
             .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
             .diagonal_squared()
             * ANGULAR_WEIGHT;
+        let oriented_tree = || {
+            let mut tree = LightTree::build(LightKind::Oriented, oriented, c2, seed, sets, builder);
+            if let Some(tree) = tree.as_mut().filter(|_| lights.moves()) {
+                let at = |i: usize, t: f32| lights.oriented_at(i, t).position;
+                tree.track(|i| at(i, 0.0), |i| at(i, 1.0));
+            }
+            tree
+        };
         let (omni, (oriented, directional)) = rayon::join(
             || LightTree::build(LightKind::Omni, omni, 0.0, seed, sets, builder),
             || {
-                rayon::join(
-                    || LightTree::build(LightKind::Oriented, oriented, c2, seed, sets, builder),
-                    || {
-                        LightTree::build(
-                            LightKind::Directional,
-                            directional,
-                            0.0,
-                            seed,
-                            sets,
-                            builder,
-                        )
-                    },
-                )
+                rayon::join(oriented_tree, || {
+                    LightTree::build(
+                        LightKind::Directional,
+                        directional,
+                        0.0,
+                        seed,
+                        sets,
+                        builder,
+                    )
+                })
             },
         );
         LightTrees {
@@ -317,6 +387,38 @@ mod tests {
         }
         // Static lights keep the boxes they had: a point.
         assert_eq!(tree.nodes[0].bbox, Aabb::point(set.oriented[0].position));
+        // Over a time range, a node's box holds its lights at every time of the range, and
+        // over a short range it is much smaller than over the shutter (the far movers spread
+        // the whole-shutter box from 10 wide to about 50).
+        assert!(tree.moves());
+        let root = tree.nodes.len() as u32 - 1;
+        let whole = tree.nodes[root as usize].bbox.diagonal_squared();
+        let early = tree.bbox_over(root, [0.0, 0.05]).diagonal_squared();
+        assert!(early < 0.25 * whole, "{early} against {whole}");
+        for _ in 0..200 {
+            let (a, b) = (rng.next_f32(), rng.next_f32());
+            let range = [a.min(b), a.max(b)];
+            let node = tree.nodes.len() as u32 - 1 - (rng.next_f32() * 300.0) as u32;
+            let bbox = tree.bbox_over(node, range);
+            let mut below = Vec::new();
+            let mut stack = vec![node];
+            while let Some(n) = stack.pop() {
+                match tree.nodes[n as usize].children {
+                    Some([x, y]) => stack.extend([x, y]),
+                    None => below.push(n as usize),
+                }
+            }
+            for k in 0..=16 {
+                let t = range[0] + (range[1] - range[0]) * k as f32 / 16.0;
+                for &i in &below {
+                    let p = set.oriented_at(i, t).position;
+                    assert!(
+                        p.cmpge(bbox.min).all() && p.cmple(bbox.max).all(),
+                        "light {i} at {t} outside node {node} over {range:?}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -10,14 +10,16 @@ use super::shading::ShadingPoint;
 use crate::cuts::{CutObserver, CutSettings, PackedTrees, TraceAll, select_cut_observed};
 use crate::embree::{self, Tracing};
 use crate::lights::LightSet;
-use crate::lighttree::LightTrees;
+use crate::lighttree::{LightTrees, TIME_SLOTS};
 
 /// Lightcuts over per-type light trees.
 pub struct Lightcuts<'a> {
     /// The lights the trees index.
     lights: &'a LightSet,
-    /// One tree per light type present, in the form the cut reads.
-    packed: PackedTrees<'a>,
+    /// One tree per light type present, in the form the cut reads: packed once, or where
+    /// lights move once per eighth of the shutter ([`TIME_SLOTS`]), each bounding the lights
+    /// over its interval only, so that a shading point's bounds follow a moving emitter.
+    packed: Vec<PackedTrees<'a>>,
     /// Answers the shadow rays.
     rays: &'a embree::Scene,
     /// Threshold and maximum cut size.
@@ -38,7 +40,16 @@ impl<'a> Lightcuts<'a> {
     ) -> Lightcuts<'a> {
         Lightcuts {
             lights,
-            packed: PackedTrees::new(trees),
+            packed: if lights.moves() {
+                (0..TIME_SLOTS)
+                    .map(|k| {
+                        let slots = TIME_SLOTS as f32;
+                        PackedTrees::over(trees, [k as f32 / slots, (k + 1) as f32 / slots])
+                    })
+                    .collect()
+            } else {
+                vec![PackedTrees::new(trees)]
+            },
             rays,
             settings,
             tracing,
@@ -56,8 +67,9 @@ impl Lightcuts<'_> {
         observer: &mut impl CutObserver,
         counters: &mut Counters,
     ) -> Vec3 {
+        let slot = ((sp.time * self.packed.len() as f32) as usize).min(self.packed.len() - 1);
         let (radiance, cut) = select_cut_observed(
-            &self.packed,
+            &self.packed[slot],
             &sp.point_receiver(),
             self.settings,
             set,

@@ -11,7 +11,7 @@ use crate::cuts::{CutSettings, select_product_cut};
 use crate::embree::{self, Tracing};
 use crate::gather::{GatherForest, GatherNode};
 use crate::lights::LightSet;
-use crate::lighttree::LightTrees;
+use crate::lighttree::{LightTrees, TIME_SLOTS};
 
 /// Multidimensional lightcuts over per-type light trees.
 pub struct Mdlc<'a> {
@@ -39,11 +39,14 @@ impl PixelIntegrator for Mdlc<'_> {
             .iter()
             .map(|p| {
                 let sp = &p.sp;
-                let leaf = GatherNode::leaf(p.strength, sp.p, sp.n, sp.wo, sp.kd, sp.volume);
+                let leaf =
+                    GatherNode::leaf(p.strength, sp.p, sp.n, sp.wo, sp.kd, sp.volume, sp.time);
                 (sp.material, leaf)
             })
             .collect();
-        let forest = GatherForest::build(&leaves, self.seed, pixel.key.pixel);
+        // Moving lights are bounded over a gather cluster's times: clusters split by time.
+        let slots = if self.lights.moves() { TIME_SLOTS } else { 1 };
+        let forest = GatherForest::build(&leaves, self.seed, pixel.key.pixel, slots);
         let (radiance, cut) = select_product_cut(
             &forest,
             self.trees,

@@ -218,23 +218,9 @@ impl Scene {
         }
     }
 
-    /// Whether an emissive triangle moves during the shutter (its area lights move with it).
-    pub fn moving_emitters(&self) -> bool {
-        let g = &self.geometry;
-        !g.motion.is_empty()
-            && g.triangles
-                .iter()
-                .zip(&g.triangle_materials)
-                .any(|(t, &m)| {
-                    self.materials[m as usize].emission.max_element() > 0.0
-                        && t.iter().any(|&v| g.motion[v as usize] != Vec3::ZERO)
-                })
-    }
-
     /// Why `method` cannot render this scene, if it cannot: the region-based baselines
     /// (`swz94`, `fernandez02`, `donikian06`) trace eye rays of their own, without shutter
-    /// times or a medium; reconstruction's image samples are at one time; mdlc's bounds do
-    /// not see the times of moving emitters.
+    /// times or a medium; reconstruction's image samples are at one time.
     pub fn unsupported(&self, method: Method) -> Option<String> {
         let own_rays = matches!(
             method,
@@ -244,25 +230,14 @@ impl Scene {
         // visibility is another scene's.
         let what = if (own_rays || method == Method::Reconstruction) && self.geometry.moves() {
             "motion blur (moving meshes with an open shutter)"
-        } else if method == Method::Mdlc && self.moving_emitters() {
-            // Its light trees bound a moving light over the whole shutter and its gather
-            // trees do not cluster by time: a pair's bound cannot see the time its gather
-            // points differ in, and its one representative gather point stands for all their
-            // times (13% relative RMSE against brute force on a lamp crossing a floor,
-            // whatever the threshold; tests/motion.rs).
-            "moving emitters"
         } else if own_rays && self.medium.is_some() {
             "a participating medium"
         } else {
             return None;
         };
-        let others = if method == Method::Mdlc {
-            "brute, lightcuts, power, light-bvh or ward91"
-        } else {
-            "brute, lightcuts, mdlc, power, light-bvh or ward91"
-        };
         Some(format!(
-            "--method {} does not support {what}; use {others}",
+            "--method {} does not support {what}; use brute, lightcuts, mdlc, power, light-bvh \
+             or ward91",
             method.name()
         ))
     }
