@@ -3,8 +3,9 @@
 //! with the same gather points.
 //!
 //! - Time samples: mdlc at 1 and at `--spp` (default 256) gather points per pixel on the
-//!   motion-blur scene (`scenes/motion-blur`) and on the 20,000-light room of `tests/common`
-//!   with two boxes sliding across it, shadow rays per pixel and their ratio.
+//!   motion-blur scene (`scenes/motion-blur`), on the same with its rolling balls glowing
+//!   (moving emitters), and on the 20,000-light room of `tests/common` with two boxes
+//!   sliding across it, shadow rays per pixel and their ratio.
 //! - Fog: the fog scene (`scenes/fog`) with its 32 scattering points per eye ray against the
 //!   same scene and eye rays without the medium, mdlc's shadow rays per pixel and their ratio,
 //!   for both placements of the scattering points.
@@ -23,6 +24,7 @@ mod common;
 
 use std::path::Path;
 
+use glam::Vec3;
 use lightcuts::cuts::CutSettings;
 use lightcuts::image::compare;
 use lightcuts::render::{Prepared, RenderOptions, RenderOutput, Selection, render};
@@ -67,6 +69,15 @@ fn main() {
     let motion_blur = || {
         Scene::load(&root.join("scenes/motion-blur/scene.toml")).expect("the motion scene loads")
     };
+    // The same table with its three rolling balls glowing: moving emitters among the
+    // lamps, their area lights carried along (emitted radiance per channel).
+    let glowing = || {
+        let mut scene = motion_blur();
+        for m in scene.materials.iter_mut().filter(|m| m.name == "ivory") {
+            m.emission = Vec3::new(20.0, 12.0, 6.0);
+        }
+        scene
+    };
     let fog = || Scene::load(&root.join("scenes/fog/scene.toml")).expect("the fog scene loads");
     let sized = |scene: Scene, spp: u32| common::resized(scene, width, spp);
     let default_cut = CutSettings {
@@ -82,6 +93,7 @@ fn main() {
     println!("|---|---|---|---|---|---|---|---|");
     for (name, scene) in [
         ("motion-blur", &motion_blur as &dyn Fn() -> Scene),
+        ("motion-blur, the balls glowing", &glowing),
         ("room (20,000 lights), two boxes sliding", &room),
     ] {
         let mut one = 0.0;
@@ -159,6 +171,7 @@ fn main() {
     };
     for (name, scene, n) in [
         ("motion-blur", &motion_blur as &dyn Fn() -> Scene, error_spp),
+        ("motion-blur, the balls glowing", &glowing, error_spp),
         ("room, two boxes sliding", &room, error_spp),
         ("fog (transmittance)", &fog_transmittance, fog().film.spp),
         ("fog (distance)", &fog_distance, fog().film.spp),
