@@ -56,18 +56,20 @@ pub fn relative_errors(reference: &PixelSamples, test: &PixelSamples) -> Result<
             reference.frame_width, reference.frame_height, test.frame_width, test.frame_height
         ));
     }
-    let w = test.frame_width;
-    let mut lookup: Vec<Option<[f32; 3]>> = vec![None; w * test.frame_height];
-    for &(x, y, c) in &test.pixels {
-        lookup[y as usize * w + x as usize] = Some(c);
-    }
+    // The test's pixels by position, for a binary search: memory for the pixels there are,
+    // not for the frame (a sparse file may name a frame of millions of pixels and hold ten).
+    let mut lookup: Vec<((u32, u32), [f32; 3])> =
+        test.pixels.iter().map(|&(x, y, c)| ((y, x), c)).collect();
+    lookup.sort_by_key(|&(at, _)| at);
     let floor = luminance_floor(reference);
     reference
         .pixels
         .iter()
         .map(|&(x, y, r)| {
-            let t = lookup[y as usize * w + x as usize]
-                .ok_or_else(|| format!("the test image has no pixel ({x}, {y})"))?;
+            let t = lookup
+                .binary_search_by_key(&(y, x), |&(at, _)| at)
+                .map(|i| lookup[i].1)
+                .map_err(|_| format!("the test image has no pixel ({x}, {y})"))?;
             let diff = [0, 1, 2].map(|c| (t[c] - r[c]).abs());
             let e = lum(diff) / lum(r).max(floor);
             Ok(if e.is_nan() { f64::INFINITY } else { e })
