@@ -393,6 +393,58 @@ fn the_command_line_merges_tiles_into_the_whole_render_and_refuses_incomplete_or
 }
 
 #[test]
+fn a_prepared_scene_cuts_its_tiles_at_equal_work_and_they_merge_into_the_whole() {
+    // The indirect Cornell box at 48 x 32, the frame `prepare` times its pilot at (a render
+    // of another size gets even bands, as the other tests' 24 x 16 do).
+    let dir = Dir::new();
+    let scene = cornell_copy(&dir);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let text = text.replace("width = 320\nheight = 240", "width = 48\nheight = 32");
+    std::fs::write(&scene, text).unwrap();
+    let s = scene.to_str().unwrap();
+    let p = dir.path("cb.prep");
+    let p = p.to_str().unwrap();
+    let said = ok(&["prepare", s, "-o", p]);
+    assert!(said.contains("pilot of each row's work"), "{said}");
+    let whole = dir.path("whole.exr");
+    ok(&["render", s, "-o", whole.to_str().unwrap(), "--quiet"]);
+    let mut names = Vec::new();
+    let mut next = 0;
+    for i in 1..=6 {
+        let out = dir.path(&format!("tile-{i}.exr"));
+        let o = out.to_str().unwrap();
+        ok(&[
+            "render",
+            s,
+            "-o",
+            o,
+            "--prepared",
+            p,
+            "--tile",
+            &format!("{i}/6"),
+            "--quiet",
+        ]);
+        let (image, entries) = lightcuts::image::read_exr_tagged(&out).unwrap();
+        let tag = RenderTag::parse(&entries.expect("a record")).unwrap();
+        let bands = tag.bands(32).expect("a tile").unwrap();
+        let (y0, y1) = bands.rows(Tile { index: i, count: 6 });
+        assert_eq!((image.y0, image.height), (y0 as usize, (y1 - y0) as usize));
+        assert_eq!(y0, next, "tiles follow each other");
+        next = y1;
+        names.push(out);
+    }
+    assert_eq!(next, 32);
+    let merged = dir.path("merged.exr");
+    let names: Vec<&str> = names.iter().map(|n| n.to_str().unwrap()).collect();
+    ok(&[&["merge", "-o", merged.to_str().unwrap()][..], &names].concat());
+    assert_eq!(
+        bytes(&merged),
+        bytes(&whole),
+        "the same file as the whole render"
+    );
+}
+
+#[test]
 fn skip_existing_leaves_complete_tiles_and_renders_the_rest() {
     let dir = Dir::new();
     let scene = cornell_copy(&dir);

@@ -1,5 +1,6 @@
 //! `lightcuts prepare SCENE -o SCENE.prep`: the lights and light trees made once, for the
-//! tiles of a render farm to read (`lightcuts render --prepared`).
+//! tiles of a render farm to read (`lightcuts render --prepared`), with a pilot of each
+//! row's work for their bands.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -9,8 +10,8 @@ use clap::Args;
 use super::values::whole;
 use crate::error::{Error, Result};
 use crate::image::check_writable;
-use crate::render::{Prepared, write_prepared};
-use crate::scene::{Fingerprint, Scene};
+use crate::render::{Pilot, Prepared, write_prepared};
+use crate::scene::{Fingerprint, Method, Scene};
 
 /// Arguments of `lightcuts prepare`.
 #[derive(Debug, Args)]
@@ -67,13 +68,30 @@ pub fn run(args: &PrepareArgs) -> Result<()> {
         prepared.trees();
         Ok(prepared)
     })?;
+    // The pilot of the method the scene names (a render that overrides it still gets bands,
+    // cut for this one's work), where its pixels can be timed one by one: the region and
+    // block methods render whole regions for any pixel of them.
+    let pilot_start = Instant::now();
+    let integrator = prepared.scene.settings.resolve()?;
+    let method = integrator.method();
+    let per_pixel = !matches!(
+        method,
+        Method::Swz94 | Method::Fernandez02 | Method::Donikian06 | Method::Reconstruction
+    );
+    let pilot = if per_pixel && prepared.scene.unsupported(method).is_none() {
+        Some(pool.install(|| Pilot::measure(&prepared, integrator, threads))?)
+    } else {
+        None
+    };
+    let pilot_seconds = pilot_start.elapsed().as_secs_f64();
     prepared.rays.check_queries()?;
-    write_prepared(&args.output, &prepared, &fingerprint)?;
+    let has_pilot = pilot.is_some();
+    write_prepared(&args.output, &prepared, &fingerprint, pilot)?;
     if !args.quiet {
         let bytes = std::fs::metadata(&args.output).map_or(0, |m| m.len());
         eprintln!(
             "{}: {} lights ({} VPLs), trees of {} nodes, {} sets; lights {:.2} s, trees {:.2} s, \
-             {:.1} MB, total {:.2} s; scene {}",
+             {}, {:.1} MB, total {:.2} s; scene {}",
             args.output.display(),
             prepared.lights.len(),
             prepared.indirect.vpls,
@@ -84,6 +102,11 @@ pub fn run(args: &PrepareArgs) -> Result<()> {
             prepared.tree_sizes().representative_sets,
             prepared.lights_seconds,
             prepared.tree_seconds(),
+            if has_pilot {
+                format!("pilot of each row's work {pilot_seconds:.2} s")
+            } else {
+                format!("no pilot ({}: tiles are even bands)", method.name())
+            },
             bytes as f64 / 1e6,
             start.elapsed().as_secs_f64(),
             &fingerprint.hex()[..16],

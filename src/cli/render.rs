@@ -10,12 +10,12 @@ use super::values::{finite_f32, whole};
 use crate::embree::Tracing;
 use crate::error::{Error, Result};
 use crate::image::{
-    Marks, RenderTag, Scale, Tile, check_writable, read_exr_tagged, write_exr_tagged,
+    Bands, Marks, RenderTag, Scale, Tile, check_writable, read_exr_tagged, write_exr_tagged,
     write_false_color_marked, write_png, write_sparse,
 };
 use crate::render::{
     IndirectReport, Pixels, Prepared, RenderOptions, RenderOutput, RenderStats, Seconds, Selection,
-    read_prepared, render_observed,
+    read_prepared, read_prepared_header, render_observed,
 };
 use crate::scene::{Fingerprint, Method, MethodSettings, Scene, Settings};
 
@@ -53,8 +53,9 @@ pub struct RenderArgs {
     /// Render only the region x0 <= x < x1, y0 <= y < y1 (an EXR data window of the frame).
     #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop)]
     pub crop: Option<[u32; 4]>,
-    /// Render only tile I of N (1 <= I <= N): the I-th of N even bands of whole rows, top
-    /// first, written as an EXR whose data window is the band; `lightcuts merge` joins them.
+    /// Render only tile I of N (1 <= I <= N): the I-th of N bands of whole rows, top first
+    /// (cut at equal work by the pilot of the `--prepared` file, else even), written as an
+    /// EXR whose data window is the band; `lightcuts merge` joins them.
     #[arg(long, value_name = "I/N", conflicts_with_all = ["crop", "pixels"])]
     pub tile: Option<Tile>,
     /// Read the lights and light trees from this file (made by `lightcuts prepare` from the
@@ -169,11 +170,6 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let method = integrator.method();
     let seed = args.seed.unwrap_or(scene.seed);
     scene.seed = seed;
-    let selection = selection(args, &scene)?;
-    // Validate the selection before the (possibly long) light conversion.
-    let pixel_count = selection
-        .pixels(scene.film.width, scene.film.height, seed)?
-        .len();
 
     // The scene's files are hashed for the prepared file's check and for the EXR's record
     // of what made it; a PNG or a sparse file records nothing.
@@ -182,12 +178,35 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     } else {
         None
     };
+    // A tile's bands: at equal work where the prepared scene has a pilot of this frame.
+    let bands = match (args.tile, &args.prepared, &fingerprint) {
+        (None, _, _) => None,
+        (Some(tile), Some(path), Some(fingerprint)) => {
+            let header = read_prepared_header(path, &scene, fingerprint)?;
+            let (w, h) = (scene.film.width, scene.film.height);
+            Some(match header.pilot {
+                Some(p) if (p.width, p.height) == (w, h) => Bands::by_work(tile.count, &p.rows)?,
+                _ => Bands::even(tile.count, h)?,
+            })
+        }
+        (Some(tile), _, _) => Some(Bands::even(tile.count, scene.film.height)?),
+    };
+    let selection = selection(args, &scene, bands.as_ref())?;
+    // Validate the selection before the (possibly long) light conversion.
+    let pixel_count = selection
+        .pixels(scene.film.width, scene.film.height, seed)?
+        .len();
+
     let tag = fingerprint.as_ref().map(|f| {
-        RenderTag::new(
+        let tag = RenderTag::new(
             f.hex(),
             settings_words(&integrator, seed, scene.film.spp),
             args.tile,
-        )
+        );
+        match &bands {
+            Some(b) => tag.with_bands(b),
+            None => tag,
+        }
     });
     if args.skip_existing
         && let Some(tag) = &tag
@@ -308,13 +327,14 @@ fn settings(scene: &Scene, args: &RenderArgs) -> Result<(Settings, MethodSetting
     Ok((settings, integrator))
 }
 
-/// The pixels `--pixels`, `--crop` or `--tile` select (the whole frame without them).
-fn selection(args: &RenderArgs, scene: &Scene) -> Result<Selection> {
-    Ok(match (args.pixels, args.crop, args.tile) {
-        (Some(n), _, _) => Selection::Subset(n),
-        (None, Some([x0, y0, x1, y1]), _) => Selection::Crop { x0, y0, x1, y1 },
-        (None, None, Some(tile)) => {
-            let (y0, y1) = tile.rows(scene.film.height)?;
+/// The pixels `--pixels`, `--crop` or `--tile` (of `bands`) select (the whole frame without
+/// them).
+fn selection(args: &RenderArgs, scene: &Scene, bands: Option<&Bands>) -> Result<Selection> {
+    Ok(match (args.pixels, args.crop, args.tile, bands) {
+        (Some(n), _, _, _) => Selection::Subset(n),
+        (None, Some([x0, y0, x1, y1]), _, _) => Selection::Crop { x0, y0, x1, y1 },
+        (None, None, Some(tile), Some(bands)) => {
+            let (y0, y1) = bands.rows(tile);
             Selection::Crop {
                 x0: 0,
                 y0,
@@ -322,7 +342,7 @@ fn selection(args: &RenderArgs, scene: &Scene) -> Result<Selection> {
                 y1,
             }
         }
-        (None, None, None) => Selection::Full,
+        (None, None, _, _) => Selection::Full,
     })
 }
 

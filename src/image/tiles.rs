@@ -1,11 +1,13 @@
 //! Tiles of a frame and their merge: `lightcuts render --tile I/N` renders the I-th of N
 //! bands of whole rows, `lightcuts merge` puts the bands back into one frame.
 //!
-//! Tile I of N (1 <= I <= N <= the frame's height) is the rows
-//! `floor((I - 1) * H / N) <= y < floor(I * H / N)` of every column: bands of whole rows,
-//! as even as whole rows allow, top first. Bands rather than blocks: a band is one EXR data
-//! window of whole scanlines, the merge is a concatenation, and any N up to the height works
-//! with every band non-empty.
+//! Tile I of N (1 <= I <= N <= the frame's height) is a band of whole rows of every column,
+//! top first. Without a pilot the bands are as even as whole rows allow, rows
+//! `floor((I - 1) * H / N) <= y < floor(I * H / N)`; with the pilot a prepared scene records
+//! (an estimate of each row's work, [`Bands::by_work`]) they are cut at equal work, and the
+//! tile's record names its bands. Bands rather than blocks: a band is one EXR data window of
+//! whole scanlines, the merge is a concatenation, and any N up to the height works with every
+//! band non-empty.
 //!
 //! Each render's EXR records what made it in one string-vector attribute ([`TAG_ATTRIBUTE`](super::TAG_ATTRIBUTE)),
 //! its entries `key=value`:
@@ -17,6 +19,7 @@
 //! | `scene` | SHA-256 of the scene's files ([`Fingerprint::digest`](crate::scene::Fingerprint::digest)), hex |
 //! | `settings` | everything else the pixels depend on: method and its settings, seed, eye rays per pixel |
 //! | `tile` | `I/N`, for a tile only |
+//! | `bands` | for a tile of bands cut at equal work only: the first row of each band and the frame's height, `0,57,...,480` |
 //!
 //! The frame size is the display window, the tile's place its data window. Tiles merge only
 //! when all of these agree (but the tile), their data windows are their bands, none overlaps
@@ -30,8 +33,9 @@ use std::str::FromStr;
 use super::Image;
 use crate::error::{Error, Result};
 
-/// Version of the record's list of entries.
-pub const TAG_FORMAT: u32 = 1;
+/// Version of the record's list of entries (2: `bands`; a record of format 1 reads as one
+/// without them).
+pub const TAG_FORMAT: u32 = 2;
 
 /// The I-th of N tiles (1-based).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,6 +83,108 @@ impl Tile {
     }
 }
 
+/// How a frame's rows are cut into tiles: bands of whole rows, top first, every one
+/// non-empty.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Bands {
+    /// The first row of each band, then the frame's height: strictly increasing from 0.
+    starts: Vec<u32>,
+}
+
+impl Bands {
+    /// `count` bands as even as whole rows allow ([`Tile::rows`]), or a usage error if the
+    /// frame has fewer rows than that.
+    pub fn even(count: u32, height: u32) -> Result<Bands> {
+        let starts = (0..=count)
+            .map(|i| {
+                let rows = Tile {
+                    index: i.max(1),
+                    count,
+                }
+                .rows(height)?;
+                Ok(if i == 0 { rows.0 } else { rows.1 })
+            })
+            .collect::<Result<Vec<u32>>>()?;
+        Ok(Bands { starts })
+    }
+
+    /// `count` bands of about equal work, `work[y]` (finite, positive) the work of row y:
+    /// band k ends at the row boundary whose work above comes closest to k / count of the
+    /// whole, every band keeping at least one row; or a usage error if the frame has fewer
+    /// rows than bands.
+    pub fn by_work(count: u32, work: &[f32]) -> Result<Bands> {
+        let height = work.len() as u32;
+        let even = Bands::even(count, height)?;
+        if work.iter().any(|w| !w.is_finite() || *w <= 0.0) {
+            return Ok(even);
+        }
+        // Work above each row boundary, in f64: a million rows must not lose the small ones.
+        let mut above = Vec::with_capacity(work.len() + 1);
+        above.push(0.0f64);
+        for &w in work {
+            above.push(above.last().copied().unwrap_or(0.0) + w as f64);
+        }
+        let total = above[work.len()];
+        let mut starts = vec![0u32];
+        for k in 1..count {
+            let goal = total * k as f64 / count as f64;
+            // The first boundary with at least the goal above it, or the one before it.
+            let at = above.partition_point(|&a| a < goal) as u32;
+            let closer = if at > 0 && goal - above[at as usize - 1] < above[at as usize] - goal {
+                at - 1
+            } else {
+                at
+            };
+            // At least one row in this band and in each of the count - k after it.
+            let previous = *starts.last().expect("starts at 0");
+            starts.push(closer.clamp(previous + 1, height - (count - k)));
+        }
+        starts.push(height);
+        Ok(Bands { starts })
+    }
+
+    /// How many bands.
+    pub fn count(&self) -> u32 {
+        self.starts.len() as u32 - 1
+    }
+
+    /// The rows `y0..y1` of tile `tile` (its count must be the bands').
+    pub fn rows(&self, tile: Tile) -> (u32, u32) {
+        let i = tile.index as usize;
+        (self.starts[i - 1], self.starts[i])
+    }
+
+    /// The frame's height.
+    pub fn height(&self) -> u32 {
+        self.starts[self.starts.len() - 1]
+    }
+}
+
+impl fmt::Display for Bands {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let words: Vec<String> = self.starts.iter().map(u32::to_string).collect();
+        f.write_str(&words.join(","))
+    }
+}
+
+impl FromStr for Bands {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Bands, String> {
+        let starts = s
+            .split(',')
+            .map(|w| w.trim().parse::<u32>())
+            .collect::<std::result::Result<Vec<u32>, _>>()
+            .map_err(|_| format!("expected rows separated by commas, found '{s}'"))?;
+        if starts.len() < 2 || starts[0] != 0 || starts.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(format!(
+                "expected rows increasing from 0, at least two, found '{s}'"
+            ));
+        }
+        Ok(Bands { starts })
+    }
+}
+
 /// What a render's EXR records of what made it (see the module's documentation).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RenderTag {
@@ -90,6 +196,8 @@ pub struct RenderTag {
     pub settings: String,
     /// Which tile, for a tile.
     pub tile: Option<Tile>,
+    /// A tile's bands where they are not the even ones.
+    pub bands: Option<Bands>,
 }
 
 impl RenderTag {
@@ -101,7 +209,27 @@ impl RenderTag {
             scene,
             settings,
             tile,
+            bands: None,
         }
+    }
+
+    /// The record of tile `self.tile` of `bands`: they are named unless they are the even
+    /// ones.
+    pub fn with_bands(self, bands: &Bands) -> RenderTag {
+        let even = Bands::even(bands.count(), bands.height()).ok();
+        RenderTag {
+            bands: (even.as_ref() != Some(bands)).then(|| bands.clone()),
+            ..self
+        }
+    }
+
+    /// The bands of this tile's frame of `height` rows: the named ones, else the even ones.
+    pub fn bands(&self, height: u32) -> Option<Result<Bands>> {
+        let tile = self.tile?;
+        Some(match &self.bands {
+            Some(b) => Ok(b.clone()),
+            None => Bands::even(tile.count, height),
+        })
     }
 
     /// The attribute's entries.
@@ -115,6 +243,9 @@ impl RenderTag {
         if let Some(tile) = self.tile {
             entries.push(format!("tile={tile}"));
         }
+        if let Some(bands) = &self.bands {
+            entries.push(format!("bands={bands}"));
+        }
         entries
     }
 
@@ -126,7 +257,7 @@ impl RenderTag {
                 .find_map(|e| e.strip_prefix(key).and_then(|v| v.strip_prefix('=')))
         };
         match get("format") {
-            Some(f) if f == TAG_FORMAT.to_string() => {}
+            Some(f) if f == TAG_FORMAT.to_string() || f == "1" => {}
             Some(f) => {
                 return Err(format!(
                     "its lightcuts record is of format {f}, this lightcuts reads {TAG_FORMAT}"
@@ -145,6 +276,9 @@ impl RenderTag {
             settings: need("settings")?,
             tile: get("tile")
                 .map(|t| t.parse::<Tile>().map_err(|e| format!("tile: {e}")))
+                .transpose()?,
+            bands: get("bands")
+                .map(|b| b.parse::<Bands>().map_err(|e| format!("bands: {e}")))
                 .transpose()?,
         })
     }
@@ -197,9 +331,21 @@ pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, Rend
             {
                 return Err(differs("tile count", &tile.to_string(), &format!("of {b}")));
             }
-            let (y0, y1) = tile
-                .rows(h as u32)
+            let bands = tag
+                .bands(h as u32)
+                .expect("a tile")
                 .map_err(|e| Error::file(path, e.to_string()))?;
+            if first_tag.tile.is_some() && tag.bands != first_tag.bands {
+                let name = |b: &Option<Bands>| b.as_ref().map_or("even".into(), Bands::to_string);
+                return Err(differs("bands", &name(&tag.bands), &name(&first_tag.bands)));
+            }
+            if bands.count() != tile.count || bands.height() != h as u32 {
+                return Err(Error::file(
+                    path,
+                    format!("its bands ({bands}) are not {} of {h} rows", tile.count),
+                ));
+            }
+            let (y0, y1) = bands.rows(tile);
             if (image.x0, image.y0, image.width, image.height)
                 != (0, y0 as usize, w, (y1 - y0) as usize)
             {
@@ -255,6 +401,7 @@ pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, Rend
     }
     let tag = RenderTag {
         tile: None,
+        bands: None,
         ..first_tag.clone()
     };
     Ok((frame, tag))
@@ -276,13 +423,20 @@ fn missing(tiles: &[(PathBuf, Image, RenderTag)], w: usize, h: usize) -> String 
         .iter()
         .filter_map(|(_, _, t)| t.tile.map(|t| t.index))
         .collect();
+    let bands = tiles
+        .iter()
+        .find_map(|(_, _, t)| t.bands(h as u32))
+        .and_then(|b| b.ok());
     let absent: Vec<String> = (1..=count)
         .filter(|i| !present.contains(i))
         .map(|index| {
             let tile = Tile { index, count };
-            match tile.rows(h as u32) {
-                Ok((y0, y1)) => format!("{tile} (rows {y0} to {})", y1 - 1),
-                Err(_) => tile.to_string(),
+            match &bands {
+                Some(b) if b.count() == count => {
+                    let (y0, y1) = b.rows(tile);
+                    format!("{tile} (rows {y0} to {})", y1 - 1)
+                }
+                _ => tile.to_string(),
             }
         })
         .collect();
@@ -321,6 +475,106 @@ mod tests {
                 .is_err()
             );
         }
+    }
+
+    #[test]
+    fn bands_by_work_cover_the_frame_at_about_equal_work() {
+        let mut rng = crate::sampling::Rng::new(5, crate::sampling::Stream::Camera, &[]);
+        for height in [1u32, 2, 7, 40, 480] {
+            // Uniform, heavy-tailed and one-hot work: a light band, a bright spot.
+            let shapes: [&dyn Fn(u32) -> f32; 3] = [
+                &|_| 1.0,
+                &|y| 1e-3 + (y as f32 / height as f32).powi(6) * 1e3,
+                &|y| if y == height / 2 { 1e6 } else { 1.0 },
+            ];
+            for (s, shape) in shapes.into_iter().enumerate() {
+                let work: Vec<f32> = (0..height)
+                    .map(|y| shape(y) * (0.5 + rng.next_f32()))
+                    .collect();
+                let total: f64 = work.iter().map(|&w| w as f64).sum();
+                let heaviest = work.iter().copied().fold(0.0f32, f32::max) as f64;
+                for count in [1, 2, 3, 8, 16].into_iter().filter(|&c| c <= height) {
+                    let bands = Bands::by_work(count, &work).unwrap();
+                    assert_eq!((bands.count(), bands.height()), (count, height));
+                    let mut next = 0;
+                    let mut above = 0.0f64;
+                    for index in 1..=count {
+                        let (y0, y1) = bands.rows(Tile { index, count });
+                        assert!(y0 == next && y1 > y0, "{index}/{count} of {height}");
+                        above += work[y0 as usize..y1 as usize]
+                            .iter()
+                            .map(|&w| w as f64)
+                            .sum::<f64>();
+                        // Each cut at the row boundary nearest its goal: within half the
+                        // heaviest row of it (where no band has to be given a row it would
+                        // not have had: not for the bright spot, nor in a few rows).
+                        let goal = total * index as f64 / count as f64;
+                        if s < 2 && height >= 30 * count {
+                            let off = (above - goal).abs();
+                            assert!(
+                                off <= 0.5 * heaviest + 1e-6 * total,
+                                "{index}/{count} of {height}: {off} ({bands})"
+                            );
+                        }
+                        next = y1;
+                    }
+                    assert_eq!(next, height);
+                    assert_eq!(bands.to_string().parse::<Bands>(), Ok(bands.clone()));
+                }
+            }
+        }
+        // Uniform work gives the even bands; bad work falls back to them.
+        let even = Bands::even(8, 480).unwrap();
+        assert_eq!(Bands::by_work(8, &[2.0; 480]).unwrap(), even);
+        assert_eq!(Bands::by_work(8, &[f32::NAN; 480]).unwrap(), even);
+        assert!(Bands::by_work(9, &[1.0; 8]).is_err());
+        for bad in ["", "0", "1,2", "0,3,3", "0,4,2", "0,a"] {
+            assert!(bad.parse::<Bands>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn uneven_bands_are_recorded_and_merge() {
+        let bands: Bands = "0,1,5,7".parse().unwrap();
+        let tile = |index: u32| {
+            let t = Tile { index, count: 3 };
+            let (y0, y1) = bands.rows(t);
+            let rows = (y1 - y0) as usize;
+            let image = Image {
+                width: 3,
+                height: rows,
+                pixels: (0..rows * 3)
+                    .map(|i| [(y0 as usize * 3 + i) as f32, 0.0, 1.0])
+                    .collect(),
+                x0: 0,
+                y0: y0 as usize,
+                frame_width: 3,
+                frame_height: 7,
+            };
+            let tag = RenderTag::new("s".into(), "x".into(), Some(t)).with_bands(&bands);
+            (PathBuf::from(format!("t{index}.exr")), image, tag)
+        };
+        let tiles: Vec<_> = [2, 3, 1].map(tile).into();
+        assert_eq!(
+            RenderTag::parse(&tiles[0].2.entries()),
+            Ok(tiles[0].2.clone())
+        );
+        assert!(tiles[0].2.entries().contains(&"bands=0,1,5,7".to_string()));
+        let (frame, tag) = merge_tiles(&tiles).unwrap();
+        assert_eq!((tag.tile, tag.bands), (None, None));
+        let want: Vec<[f32; 3]> = (0..21).map(|i| [i as f32, 0.0, 1.0]).collect();
+        assert_eq!(frame.pixels, want);
+        // Missing: named with its rows from the record; another tiling refused.
+        let err = merge_tiles(&tiles[..2]).unwrap_err().to_string();
+        assert!(err.contains("1/3 (rows 0 to 0)"), "{err}");
+        let mut other = tiles.clone();
+        other[1].2.bands = None;
+        let err = merge_tiles(&other).unwrap_err().to_string();
+        assert!(err.contains("other bands"), "{err}");
+        // Even bands are not named: a tile's record is as before.
+        let even = Bands::even(3, 7).unwrap();
+        let plain = RenderTag::new("s".into(), "x".into(), Some(Tile { index: 1, count: 3 }));
+        assert_eq!(plain.clone().with_bands(&even), plain);
     }
 
     #[test]

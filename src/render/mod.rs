@@ -14,6 +14,7 @@ mod light_bvh;
 mod light_sampling;
 mod lightcuts;
 mod mdlc;
+mod pilot;
 mod power;
 mod prepared;
 mod prepared_file;
@@ -38,11 +39,12 @@ pub use integrator::{
 pub use light_bvh::LightBvh;
 pub use lightcuts::Lightcuts;
 pub use mdlc::Mdlc;
+pub use pilot::{PILOT_SHARE, Pilot};
 pub use power::Power;
 pub use prepared::Prepared;
 pub use prepared_file::{
-    FORMAT_VERSION, MAGIC, PreparedHeader, layout_probe, read_prepared, representative_sets,
-    write_prepared,
+    FORMAT_VERSION, MAGIC, PreparedHeader, layout_probe, read_prepared, read_prepared_header,
+    representative_sets, write_prepared,
 };
 pub use reconstruction::Reconstruction;
 pub use sensor::{SensorSample, eye_rays};
@@ -141,6 +143,9 @@ pub struct RenderOutput {
     pub cut_sizes: Vec<f32>,
     /// Whether a cut of the pixel stopped at `max_cut` (lightcuts), in the order of the pixels.
     pub at_max_cut: Vec<bool>,
+    /// Seconds each pixel took on its thread, in the order of the pixels (a measurement, as
+    /// `seconds` is: it differs from run to run; what the tiles' pilot weighs rows by).
+    pub pixel_seconds: Vec<f32>,
     /// Work done.
     pub counters: Counters,
     /// Seconds spent rendering.
@@ -156,6 +161,10 @@ pub struct RenderOutput {
 
 /// A pixel's radiance, its mean cut size and whether a cut of it stopped at `max_cut`.
 type PixelValue = ([f32; 3], f32, bool);
+
+/// A chunk of pixels rendered: each pixel's value and clock ticks, the chunk's work and its
+/// time inside Embree.
+type Chunk = (Vec<(PixelValue, u64)>, Counters, OcclusionTime);
 
 /// Pixels a parallel task renders: a few rows of a small image, or part of a row.
 const CHUNK: usize = 256;
@@ -237,7 +246,7 @@ pub fn render_observed(
     let integrator = integrator(prepared, options);
 
     let (start, start_ticks) = (Instant::now(), ticks());
-    let chunks: Vec<(Vec<PixelValue>, Counters, OcclusionTime)> = pool.install(|| {
+    let chunks: Vec<Chunk> = pool.install(|| {
         pixels
             .par_chunks(CHUNK)
             .map(|chunk| {
@@ -248,14 +257,16 @@ pub fn render_observed(
                 let values = chunk
                     .iter()
                     .map(|&xy| {
-                        pixel(
+                        let before = ticks();
+                        let value = pixel(
                             prepared,
                             &sensor,
                             integrator.as_ref(),
                             xy,
                             &mut points,
                             &mut counters,
-                        )
+                        );
+                        (value, ticks().wrapping_sub(before))
                     })
                     .collect();
                 let spent = OcclusionTime::now().since(occlusion);
@@ -271,14 +282,16 @@ pub fn render_observed(
     let mut values = Vec::with_capacity(pixels.len());
     let mut cut_sizes = Vec::with_capacity(pixels.len());
     let mut at_max_cut = Vec::with_capacity(pixels.len());
+    let mut pixel_seconds = Vec::with_capacity(pixels.len());
     let mut occlusion = OcclusionTime::default();
     for (v, c, o) in chunks {
         occlusion.ticks += o.ticks;
         occlusion.calls += o.calls;
-        for (value, cut, at_max) in v {
+        for ((value, cut, at_max), spent) in v {
             values.push(value);
             cut_sizes.push(cut);
             at_max_cut.push(at_max);
+            pixel_seconds.push((spent as f64 * seconds_per_tick) as f32);
         }
         counters += c;
     }
@@ -308,6 +321,7 @@ pub fn render_observed(
         pixels: out,
         cut_sizes,
         at_max_cut,
+        pixel_seconds,
         counters,
         seconds,
         shadow_ray_seconds: occlusion.ticks as f64 * seconds_per_tick,

@@ -1,8 +1,9 @@
 //! The prepared-scene file of `lightcuts prepare`: everything a render does before its first
 //! eye ray that does not need the ray tracer's acceleration structure (the point lights from
 //! every source, the VPLs, the light trees with their representative sets), written once so
-//! that the tiles of a render farm read it instead of each redoing it. The geometry is not in
-//! it: every render still reads the meshes and builds Embree's scene.
+//! that the tiles of a render farm read it instead of each redoing it, and the pilot's
+//! estimate of each row's work ([`Pilot`]), so that they cut their bands at equal work. The
+//! geometry is not in it: every render still reads the meshes and builds Embree's scene.
 //!
 //! Layout, all integers little-endian:
 //!
@@ -34,6 +35,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::Prepared;
+use super::pilot::Pilot;
 use crate::error::{Error, Result};
 use crate::lights::{DirectionalLight, IndirectStats, LightSet, OmniLight, OrientedLight, Origins};
 use crate::lighttree::{LightTree, LightTrees, MAX_REPRESENTATIVE_SETS};
@@ -43,8 +45,9 @@ use crate::scene::{Fingerprint, Scene};
 /// The first eight bytes of a prepared-scene file.
 pub const MAGIC: [u8; 8] = *b"lcprep\n\0";
 
-/// The version of the layout above and of the header; raised whenever either changes.
-pub const FORMAT_VERSION: u32 = 1;
+/// The version of the layout above and of the header; raised whenever either changes (2:
+/// the pilot).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// What a prepared-scene file says about itself, checked before its payload is read.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -66,6 +69,9 @@ pub struct PreparedHeader {
     pub payload_bytes: u64,
     /// SHA-256 of the payload.
     pub payload_sha256: [u8; 32],
+    /// Each row's estimated work, where the scene's method makes cuts: in the header, so
+    /// that a tile reads its bands before the payload.
+    pub pilot: Option<Pilot>,
 }
 
 /// What a prepared scene holds, borrowed for writing.
@@ -99,9 +105,14 @@ pub fn representative_sets(scene: &Scene) -> u32 {
 }
 
 /// Writes `prepared` (its trees are built first if they were not) to `path`, with the
-/// fingerprint of its scene's files. The file is written beside `path` and renamed into
-/// place, so that a reader never sees half of one.
-pub fn write_prepared(path: &Path, prepared: &Prepared, fingerprint: &Fingerprint) -> Result<()> {
+/// fingerprint of its scene's files and `pilot`. The file is written beside `path` and
+/// renamed into place, so that a reader never sees half of one.
+pub fn write_prepared(
+    path: &Path,
+    prepared: &Prepared,
+    fingerprint: &Fingerprint,
+    pilot: Option<Pilot>,
+) -> Result<()> {
     let payload = postcard::to_allocvec(&PayloadRef {
         lights: &prepared.lights,
         origins: &prepared.origins,
@@ -119,6 +130,7 @@ pub fn write_prepared(path: &Path, prepared: &Prepared, fingerprint: &Fingerprin
         lights: counts.as_array().map(|&n| n as u64),
         payload_bytes: payload.len() as u64,
         payload_sha256: Sha256::digest(&payload).into(),
+        pilot,
     };
     let header = postcard::to_allocvec(&header)
         .map_err(|e| Error::Internal(format!("cannot serialise the header: {e}")))?;
@@ -170,7 +182,6 @@ fn read_checked(
     fingerprint: &Fingerprint,
 ) -> Result<(PreparedHeader, Vec<u8>)> {
     let bad = |message: String| Error::file(path, message);
-    let again = format!("run `lightcuts prepare {}` again", scene.path.display());
     let size = std::fs::metadata(path)
         .map_err(|e| bad(format!("cannot read: {e}")))?
         .len();
@@ -181,6 +192,60 @@ fn read_checked(
         )));
     }
     let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let (header, payload) = decode_header(path, &bytes, scene, fingerprint)?;
+    if payload.len() as u64 != header.payload_bytes {
+        return Err(bad(format!(
+            "truncated or damaged: {} bytes of payload, the header says {}",
+            payload.len(),
+            header.payload_bytes
+        )));
+    }
+    if <[u8; 32]>::from(Sha256::digest(payload)) != header.payload_sha256 {
+        return Err(bad("damaged: the payload's checksum does not match".into()));
+    }
+    Ok((header, payload.to_vec()))
+}
+
+/// Reads and checks the header of the prepared scene at `path` against `scene` and the
+/// build ([`read_prepared`]'s checks but the payload's): what a tile needs before it knows
+/// its rows. The payload is checked when it is read.
+pub fn read_prepared_header(
+    path: &Path,
+    scene: &Scene,
+    fingerprint: &Fingerprint,
+) -> Result<PreparedHeader> {
+    use std::io::Read;
+    let bad = |message: String| Error::file(path, message);
+    let mut file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let mut prefix = vec![0u8; 20];
+    // A short file is refused by `decode_header` with the rest.
+    let n = file
+        .read(&mut prefix)
+        .map_err(|e| bad(format!("cannot read: {e}")))?;
+    prefix.truncate(n);
+    if n == 20 && prefix[..8] == MAGIC {
+        let header_len = u64::from_le_bytes(prefix[12..20].try_into().expect("8 bytes"));
+        let size = file.metadata().map_or(0, |m| m.len());
+        if header_len <= size {
+            let mut header = vec![0u8; header_len as usize];
+            file.read_exact(&mut header)
+                .map_err(|e| bad(format!("cannot read: {e}")))?;
+            prefix.extend(header);
+        }
+    }
+    decode_header(path, &prefix, scene, fingerprint).map(|(header, _)| header)
+}
+
+/// Decodes and checks the header at the start of `bytes` (a prepared scene's file, or its
+/// start) read from `path`; with the bytes after it.
+fn decode_header<'b>(
+    path: &Path,
+    bytes: &'b [u8],
+    scene: &Scene,
+    fingerprint: &Fingerprint,
+) -> Result<(PreparedHeader, &'b [u8])> {
+    let bad = |message: String| Error::file(path, message);
+    let again = format!("run `lightcuts prepare {}` again", scene.path.display());
     if bytes.len() < 20 || bytes[..8] != MAGIC {
         return Err(bad(
             "not a prepared scene (lightcuts prepare writes them)".into()
@@ -225,17 +290,7 @@ fn read_checked(
             header.representative_sets, scene.film.spp
         )));
     }
-    if payload.len() as u64 != header.payload_bytes {
-        return Err(bad(format!(
-            "truncated or damaged: {} bytes of payload, the header says {}",
-            payload.len(),
-            header.payload_bytes
-        )));
-    }
-    if <[u8; 32]>::from(Sha256::digest(payload)) != header.payload_sha256 {
-        return Err(bad("damaged: the payload's checksum does not match".into()));
-    }
-    Ok((header, payload.to_vec()))
+    Ok((header, payload))
 }
 
 /// Checks what the renderers index by without bounds they could check: each tree has its
