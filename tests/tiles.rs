@@ -398,22 +398,25 @@ fn a_prepared_scene_cuts_its_tiles_at_equal_work_and_they_merge_into_the_whole()
     // of another size gets even bands, as the other tests' 24 x 16 do).
     let dir = Dir::new();
     let scene = cornell_copy(&dir);
-    let text = std::fs::read_to_string(&scene).unwrap();
-    let text = text.replace("width = 320\nheight = 240", "width = 48\nheight = 32");
-    std::fs::write(&scene, text).unwrap();
     let s = scene.to_str().unwrap();
     let p = dir.path("cb.prep");
     let p = p.to_str().unwrap();
-    let said = ok(&["prepare", s, "-o", p]);
+    let size = ["--width", "48", "--height", "32"];
+    let said = ok(&[&["prepare", s, "-o", p][..], &size].concat());
     assert!(said.contains("pilot of each row's work"), "{said}");
     let whole = dir.path("whole.exr");
-    ok(&["render", s, "-o", whole.to_str().unwrap(), "--quiet"]);
+    ok(&[
+        &["render", s, "-o", whole.to_str().unwrap(), "--quiet"][..],
+        &size,
+    ]
+    .concat());
     let mut names = Vec::new();
     let mut next = 0;
     for i in 1..=6 {
         let out = dir.path(&format!("tile-{i}.exr"));
         let o = out.to_str().unwrap();
-        ok(&[
+        let tile = format!("{i}/6");
+        let args = [
             "render",
             s,
             "-o",
@@ -421,9 +424,10 @@ fn a_prepared_scene_cuts_its_tiles_at_equal_work_and_they_merge_into_the_whole()
             "--prepared",
             p,
             "--tile",
-            &format!("{i}/6"),
+            &tile,
             "--quiet",
-        ]);
+        ];
+        ok(&[&args[..], &size].concat());
         let (image, entries) = lightcuts::image::read_exr_tagged(&out).unwrap();
         let tag = RenderTag::parse(&entries.expect("a record")).unwrap();
         let bands = tag.bands(32).expect("a tile").unwrap();

@@ -25,6 +25,14 @@ pub struct PrepareArgs {
     /// trees hold one representative set per eye ray (at most 64).
     #[arg(long, value_parser = whole::<u32>)]
     pub spp: Option<u32>,
+    /// Width of the frame the tiles will render, overriding `[film] width`: the pilot that
+    /// cuts their bands at equal work times this frame (a render of another size gets even
+    /// bands); alone, the height follows the scene's aspect ratio.
+    #[arg(long, value_parser = whole::<u32>)]
+    pub width: Option<u32>,
+    /// Height of the frame the tiles will render, overriding `[film] height` (see `--width`).
+    #[arg(long, value_parser = whole::<u32>)]
+    pub height: Option<u32>,
     /// Seed, overriding `[render] seed`: the renders must use the same.
     #[arg(long, value_parser = whole::<u64>)]
     pub seed: Option<u64>,
@@ -40,18 +48,14 @@ pub struct PrepareArgs {
 pub fn run(args: &PrepareArgs) -> Result<()> {
     let start = Instant::now();
     check_writable(&args.output)?;
-    if args.threads == Some(0) || args.spp == Some(0) {
-        return Err(Error::Usage(
-            "--threads and --spp must be at least 1".into(),
-        ));
+    if args.threads == Some(0) {
+        return Err(Error::Usage("--threads must be at least 1".into()));
     }
     let mut scene = Scene::load(&args.scene)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    if let Some(spp) = args.spp {
-        scene.film.spp = spp;
-    }
+    super::render::apply_size(&mut scene, args.width, args.height, args.spp)?;
     if let Some(seed) = args.seed {
         scene.seed = seed;
     }

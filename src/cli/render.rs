@@ -163,7 +163,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    apply_size(&mut scene, args)?;
+    apply_size(&mut scene, args.width, args.height, args.spp)?;
     scene.check_resources()?;
     let load_seconds = start.elapsed().as_secs_f64();
     let (settings, integrator) = settings(&scene, args)?;
@@ -536,10 +536,15 @@ fn complete(path: &Path, tag: &RenderTag, selection: Selection, scene: &Scene) -
 }
 
 /// `--width`, `--height` and `--spp` over the scene's `[film]`.
-fn apply_size(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
+pub(super) fn apply_size(
+    scene: &mut Scene,
+    width: Option<u32>,
+    height: Option<u32>,
+    spp: Option<u32>,
+) -> Result<()> {
     let film = &mut scene.film;
     let aspect = film.width as f64 / film.height as f64;
-    match (args.width, args.height) {
+    match (width, height) {
         (Some(w), Some(h)) => (film.width, film.height) = (w, h),
         (Some(w), None) => {
             (film.width, film.height) = (w, (w as f64 / aspect).round().max(1.0) as u32)
@@ -549,7 +554,7 @@ fn apply_size(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
         }
         (None, None) => {}
     }
-    if let Some(spp) = args.spp {
+    if let Some(spp) = spp {
         film.spp = spp;
     }
     if film.width == 0 || film.height == 0 || film.spp == 0 {
