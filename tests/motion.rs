@@ -25,18 +25,33 @@ fn occluder(x0: f32, width: f32) -> String {
 }
 
 /// The floor seen from 100 above the origin through a 0.5-degree field of view (a pixel
-/// covers about 0.3 units of floor), 3 x 3 pixels of `spp` eye rays, lit by one omni light
-/// 400 above the origin; the occluder strip between them (out of the camera's view, above
-/// it) with `mesh` keys added to its `[[mesh]]`, and `camera` keys added to `[camera]`.
-fn scene_text(spp: u32, camera: &str, mesh: &str) -> String {
+/// covers about 0.3 units of floor), 3 x 3 pixels of `spp` eye rays, `camera` keys added to
+/// `[camera]`; a second mesh from `obj` of material `material` with `mesh` keys added to its
+/// `[[mesh]]`; then `rest`.
+fn floor_scene(
+    spp: u32,
+    camera: &str,
+    obj: &str,
+    material: &str,
+    mesh: &str,
+    rest: &str,
+) -> String {
     format!(
         "[film]\nwidth = 3\nheight = 3\nspp = {spp}\n\n\
          [camera]\nposition = [0.0, 100.0, 0.0]\nlook_at = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, -1.0]\nfov_y_deg = 0.5\n{camera}\n\n\
          [[mesh]]\nobj = \"floor.obj\"\nmaterial = \"floor\"\n\n\
-         [[mesh]]\nobj = \"occluder.obj\"\nmaterial = \"floor\"\n{mesh}\n\n\
-         [[material]]\nname = \"floor\"\ntype = \"diffuse\"\nalbedo = [{ALBEDO}, {ALBEDO}, {ALBEDO}]\n\n\
-         [[light]]\ntype = \"point\"\nposition = [0.0, {LIGHT_HEIGHT}, 0.0]\nintensity = [{INTENSITY}, {INTENSITY}, {INTENSITY}]\n"
+         [[mesh]]\nobj = \"{obj}\"\nmaterial = \"{material}\"\n{mesh}\n\n\
+         [[material]]\nname = \"floor\"\ntype = \"diffuse\"\nalbedo = [{ALBEDO}, {ALBEDO}, {ALBEDO}]\n\n{rest}"
     )
+}
+
+/// [`floor_scene`] lit by one omni light 400 above the origin, the occluder strip between
+/// them (out of the camera's view, above it) with `mesh` keys added to its `[[mesh]]`.
+fn scene_text(spp: u32, camera: &str, mesh: &str) -> String {
+    let light = format!(
+        "[[light]]\ntype = \"point\"\nposition = [0.0, {LIGHT_HEIGHT}, 0.0]\nintensity = [{INTENSITY}, {INTENSITY}, {INTENSITY}]\n"
+    );
+    floor_scene(spp, camera, "occluder.obj", "floor", mesh, &light)
 }
 
 fn prepare(dir: &Dir, text: &str, occluder_obj: &str) -> Prepared {
@@ -128,18 +143,14 @@ fn lamp(x0: f32) -> String {
     format!("v {a} {h} -{s}\nv {b} {h} -{s}\nv {b} {h} {s}\nv {a} {h} {s}\nf 1 2 3 4\n")
 }
 
-/// The camera of [`scene_text`] over the floor, lit only by the lamp of [`lamp`], with `mesh`
-/// keys added to the lamp's `[[mesh]]` and `camera` keys to `[camera]`.
+/// [`floor_scene`] lit only by the lamp of [`lamp`], with `mesh` keys added to the lamp's
+/// `[[mesh]]`.
 fn lamp_scene(spp: u32, camera: &str, mesh: &str) -> String {
-    format!(
-        "[film]\nwidth = 3\nheight = 3\nspp = {spp}\n\n\
-         [camera]\nposition = [0.0, 100.0, 0.0]\nlook_at = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, -1.0]\nfov_y_deg = 0.5\n{camera}\n\n\
-         [[mesh]]\nobj = \"floor.obj\"\nmaterial = \"floor\"\n\n\
-         [[mesh]]\nobj = \"lamp.obj\"\nmaterial = \"lamp\"\n{mesh}\n\n\
-         [[material]]\nname = \"floor\"\ntype = \"diffuse\"\nalbedo = [{ALBEDO}, {ALBEDO}, {ALBEDO}]\n\n\
-         [[material]]\nname = \"lamp\"\ntype = \"diffuse\"\nalbedo = [0.0, 0.0, 0.0]\nemission = [{LAMP_RADIANCE}, {LAMP_RADIANCE}, {LAMP_RADIANCE}]\n\n\
+    let lamp = format!(
+        "[[material]]\nname = \"lamp\"\ntype = \"diffuse\"\nalbedo = [0.0, 0.0, 0.0]\nemission = [{LAMP_RADIANCE}, {LAMP_RADIANCE}, {LAMP_RADIANCE}]\n\n\
          [area_lights]\nsamples = {LAMP_SAMPLES}\n"
-    )
+    );
+    floor_scene(spp, camera, "lamp.obj", "lamp", mesh, &lamp)
 }
 
 fn prepare_lamp(dir: &Dir, text: &str, x0: f32) -> Prepared {
