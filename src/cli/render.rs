@@ -178,20 +178,25 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     } else {
         None
     };
-    // A tile's bands: at equal work where the prepared scene has a pilot of this frame.
-    let bands = match (args.tile, &args.prepared, &fingerprint) {
+    // A tile and its bands: at equal work where the prepared scene has a pilot of this frame.
+    let (w, h) = (scene.film.width, scene.film.height);
+    let tile = match (args.tile, &args.prepared, &fingerprint) {
         (None, _, _) => None,
         (Some(tile), Some(path), Some(fingerprint)) => {
             let header = read_prepared_header(path, &scene, fingerprint)?;
-            let (w, h) = (scene.film.width, scene.film.height);
-            Some(match header.pilot {
-                Some(p) if (p.width, p.height) == (w, h) => Bands::by_work(tile.count, &p.rows)?,
-                _ => Bands::even(tile.count, h)?,
-            })
+            Some((
+                tile,
+                match header.pilot {
+                    Some(p) if (p.width, p.height) == (w, h) && p.rows.len() == h as usize => {
+                        Bands::by_work(tile.count, &p.rows)?
+                    }
+                    _ => Bands::even(tile.count, h)?,
+                },
+            ))
         }
-        (Some(tile), _, _) => Some(Bands::even(tile.count, scene.film.height)?),
+        (Some(tile), _, _) => Some((tile, Bands::even(tile.count, h)?)),
     };
-    let selection = selection(args, &scene, bands.as_ref())?;
+    let selection = selection(args, &scene, tile.as_ref());
     // Validate the selection before the (possibly long) light conversion.
     let pixel_count = selection
         .pixels(scene.film.width, scene.film.height, seed)?
@@ -203,8 +208,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             settings_words(&integrator, seed, scene.film.spp),
             args.tile,
         );
-        match &bands {
-            Some(b) => tag.with_bands(b),
+        match &tile {
+            Some((_, bands)) => tag.with_bands(bands),
             None => tag,
         }
     });
@@ -327,14 +332,14 @@ fn settings(scene: &Scene, args: &RenderArgs) -> Result<(Settings, MethodSetting
     Ok((settings, integrator))
 }
 
-/// The pixels `--pixels`, `--crop` or `--tile` (of `bands`) select (the whole frame without
-/// them).
-fn selection(args: &RenderArgs, scene: &Scene, bands: Option<&Bands>) -> Result<Selection> {
-    Ok(match (args.pixels, args.crop, args.tile, bands) {
-        (Some(n), _, _, _) => Selection::Subset(n),
-        (None, Some([x0, y0, x1, y1]), _, _) => Selection::Crop { x0, y0, x1, y1 },
-        (None, None, Some(tile), Some(bands)) => {
-            let (y0, y1) = bands.rows(tile);
+/// The pixels `--pixels`, `--crop` or `tile` (`--tile`, of its bands) select (the whole
+/// frame without them).
+fn selection(args: &RenderArgs, scene: &Scene, tile: Option<&(Tile, Bands)>) -> Selection {
+    match (args.pixels, args.crop, tile) {
+        (Some(n), _, _) => Selection::Subset(n),
+        (None, Some([x0, y0, x1, y1]), _) => Selection::Crop { x0, y0, x1, y1 },
+        (None, None, Some((tile, bands))) => {
+            let (y0, y1) = bands.rows(*tile);
             Selection::Crop {
                 x0: 0,
                 y0,
@@ -342,8 +347,8 @@ fn selection(args: &RenderArgs, scene: &Scene, bands: Option<&Bands>) -> Result<
                 y1,
             }
         }
-        (None, None, _, _) => Selection::Full,
-    })
+        (None, None, None) => Selection::Full,
+    }
 }
 
 /// Writes the rendered pixels (EXR with its tag, PNG, or a sparse file), the `--png` preview

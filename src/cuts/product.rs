@@ -7,6 +7,7 @@
 //! largest bound, splitting one side, until every bound is below the threshold times the
 //! pixel's estimate.
 
+use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::BinaryHeap;
 
@@ -134,22 +135,18 @@ fn split_light(kind: LightKind, g: &GatherNode, l: &Node) -> bool {
     }
 }
 
-/// Selects a cut through the product of the pixel's gather trees `gather` and the light
-/// trees `lights` and returns its estimate of the pixel's reflected radiance (strengths
-/// included). Refinement stops when every pair's bound is at most `settings.threshold` times
-/// the estimate plus `direct` (the luminance the pixel has besides reflected light).
 /// Node `node` of `tree` as the pairs with gather points of shutter times `times` see it:
 /// its box around where its lights are over those times
-/// ([`LightTree::bbox_over`]; the node itself where nothing moves).
-fn at_times(tree: &LightTree, node: u32, times: [f32; 2]) -> Node {
-    let n = tree.nodes[node as usize];
+/// ([`LightTree::bbox_over`]; the node itself, borrowed, where nothing moves).
+fn at_times(tree: &LightTree, node: u32, times: [f32; 2]) -> Cow<'_, Node> {
+    let n = &tree.nodes[node as usize];
     if tree.moves() {
-        Node {
+        Cow::Owned(Node {
             bbox: tree.bbox_over(node, times),
-            ..n
-        }
+            ..*n
+        })
     } else {
-        n
+        Cow::Borrowed(n)
     }
 }
 
@@ -166,6 +163,10 @@ fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
     }
 }
 
+/// Selects a cut through the product of the pixel's gather trees `gather` and the light
+/// trees `lights` and returns its estimate of the pixel's reflected radiance (strengths
+/// included). Refinement stops when every pair's bound is at most `settings.threshold` times
+/// the estimate plus `direct` (the luminance the pixel has besides reflected light).
 /// `set_of(point)` is the light trees' representative set a gather point uses;
 /// `term(point, kind, light)` gives M * G between gather point `point` and one light, the
 /// luminance of the M * G that VPL clamping took and the shadow ray (`None` where M * G is
@@ -209,7 +210,7 @@ pub fn select_product_cut(
             stats.nodes_visited += 1;
             let (gtree, ltree) = (&gather.trees[gt as usize], light_tree(lt));
             let gn = &gtree.nodes[g as usize];
-            let ln = &at_times(ltree, l, gn.time);
+            let ln = &*at_times(ltree, l, gn.time);
             let exact = gn.children.is_none() && ln.children.is_none();
             let bound = if exact {
                 0.0
@@ -276,7 +277,7 @@ pub fn select_product_cut(
                 let gtree: &GatherTree = &gather.trees[parent.gather_tree as usize];
                 let ltree: &LightTree = light_tree(parent.light_tree);
                 let gn = &gtree.nodes[parent.gather as usize];
-                let ln = &at_times(ltree, parent.light, gn.time);
+                let ln = &*at_times(ltree, parent.light, gn.time);
                 // A child whose representative pair is the parent's reuses its value.
                 let shared = Some((parent.rep, parent.rep_mg, parent.rep_clamped, parent.ray));
                 let children: [(u32, u32); 2] = if split_light(ltree.kind, gn, ln) {

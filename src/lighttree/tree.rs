@@ -227,6 +227,11 @@ pub struct TreeSizes {
 pub type LightTrees = PerType<Option<LightTree>>;
 
 impl LightTrees {
+    /// Whether a tree's lights move (it keeps their boxes at shutter open and close).
+    pub fn moves(&self) -> bool {
+        self.iter().any(LightTree::moves)
+    }
+
     /// Builds a tree for each light type present in `lights`, with `sets` representative
     /// sets (see [`LightTree::build`]).
     pub fn build(lights: &LightSet, seed: u64, sets: usize) -> LightTrees {

@@ -40,7 +40,7 @@ impl<'a> Lightcuts<'a> {
     ) -> Lightcuts<'a> {
         Lightcuts {
             lights,
-            packed: if lights.moves() {
+            packed: if trees.moves() {
                 (0..TIME_SLOTS)
                     .map(|k| {
                         let slots = TIME_SLOTS as f32;

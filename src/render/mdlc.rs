@@ -45,7 +45,7 @@ impl PixelIntegrator for Mdlc<'_> {
             })
             .collect();
         // Moving lights are bounded over a gather cluster's times: clusters split by time.
-        let slots = if self.lights.moves() { TIME_SLOTS } else { 1 };
+        let slots = if self.trees.moves() { TIME_SLOTS } else { 1 };
         let forest = GatherForest::build(&leaves, self.seed, pixel.key.pixel, slots);
         let (radiance, cut) = select_product_cut(
             &forest,

@@ -39,7 +39,7 @@ pub use integrator::{
 pub use light_bvh::LightBvh;
 pub use lightcuts::Lightcuts;
 pub use mdlc::Mdlc;
-pub use pilot::{PILOT_SHARE, Pilot};
+pub use pilot::Pilot;
 pub use power::Power;
 pub use prepared::Prepared;
 pub use prepared_file::{

@@ -69,8 +69,8 @@ pub struct PreparedHeader {
     pub payload_bytes: u64,
     /// SHA-256 of the payload.
     pub payload_sha256: [u8; 32],
-    /// Each row's estimated work, where the scene's method makes cuts: in the header, so
-    /// that a tile reads its bands before the payload.
+    /// Each row's estimated work, where the scene's method renders pixel by pixel: in the
+    /// header, so that a tile reads its bands before the payload.
     pub pilot: Option<Pilot>,
 }
 

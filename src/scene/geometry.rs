@@ -65,7 +65,16 @@ impl Geometry {
 
     /// The point with barycentric weights `b1`, `b2` of the second and third vertex.
     pub fn point(&self, tri: usize, b1: f32, b2: f32) -> Vec3 {
-        let [a, b, c] = self.corners(tri);
+        self.interpolate(&self.positions, tri, b1, b2)
+    }
+
+    /// `per_vertex` (one value per vertex) interpolated over triangle `tri` at barycentrics
+    /// `b1`, `b2`.
+    fn interpolate<T>(&self, per_vertex: &[T], tri: usize, b1: f32, b2: f32) -> T
+    where
+        T: Copy + std::ops::Mul<f32, Output = T> + std::ops::Add<Output = T>,
+    {
+        let [a, b, c] = self.triangles[tri].map(|i| per_vertex[i as usize]);
         a * (1.0 - b1 - b2) + b * b1 + c * b2
     }
 
@@ -76,13 +85,11 @@ impl Geometry {
         if self.motion.is_empty() {
             return Vec3::ZERO;
         }
-        let [a, b, c] = self.triangles[tri].map(|i| self.motion[i as usize]);
-        a * (1.0 - b1 - b2) + b * b1 + c * b2
+        self.interpolate(&self.motion, tri, b1, b2)
     }
 
     /// The interpolated texture coordinate at barycentrics `b1`, `b2`.
     pub fn uv(&self, tri: usize, b1: f32, b2: f32) -> Vec2 {
-        let [a, b, c] = self.triangles[tri].map(|i| self.uvs[i as usize]);
-        a * (1.0 - b1 - b2) + b * b1 + c * b2
+        self.interpolate(&self.uvs, tri, b1, b2)
     }
 }
