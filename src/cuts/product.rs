@@ -110,17 +110,41 @@ const GATHER_PREFERENCE: f32 = 4.0;
 /// cone of normals gives over the distance between the two (directional lights: the chord of
 /// their directions against the spread of the gather normals), so that the side that makes
 /// the bound loose is the one refined (Walter et al. 2006, section 4.2: refine the larger).
-fn split_light(kind: LightKind, g: &GatherNode, l: &Node) -> bool {
+///
+/// A medium's scattering points (`volume`) have no normals: their phase function is the
+/// same toward every light, so a cluster of them spreads only by its extent. Against point
+/// lights that is its box diagonal; against directional lights, which have no distance to
+/// set it against, its box diagonal over `root_diagonal` (its gather tree's root's: the
+/// scale the tree's builder measures normals against too) stands in for the angle its
+/// extent subtends from what shadows it. On the fog scene at 0.02, against brute force on
+/// 300 pixels (seeds 1, 2 and 3): 1.68%, 1.60% and 1.68% relative RMSE for 271, 283 and 278
+/// shadow rays per pixel, where the whole sphere's spread (the gather side always split
+/// first) gave 2.21%, 2.49% and 2.47% for 269, 286 and 276, and no spread (the light side
+/// always first) 3.81%, 3.50% and 4.00% (docs/benchmarks.md, "The fog's pairs").
+fn split_light(
+    kind: LightKind,
+    g: &GatherNode,
+    volume: bool,
+    root_diagonal: f32,
+    l: &Node,
+) -> bool {
     match (g.children, l.children) {
         (None, _) => return true,
         (_, None) => return false,
         _ => {}
     }
     let spread = |half_angle: f32| 2.0 * half_angle.min(std::f32::consts::FRAC_PI_2).sin();
-    let g_spread = spread(g.normal.half_angle);
+    let g_diag = g.bbox.diagonal_squared().sqrt();
     let l_diag = l.bbox.diagonal_squared().sqrt();
     match kind {
-        LightKind::Directional => l_diag >= GATHER_PREFERENCE * g_spread,
+        LightKind::Directional => {
+            let g_spread = if volume {
+                g_diag / root_diagonal.max(f32::MIN_POSITIVE)
+            } else {
+                spread(g.normal.half_angle)
+            };
+            l_diag >= GATHER_PREFERENCE * g_spread
+        }
         LightKind::Omni | LightKind::Oriented => {
             let distance = (l.bbox.centre() - g.bbox.centre()).length();
             let l_cone = if kind == LightKind::Oriented {
@@ -128,8 +152,13 @@ fn split_light(kind: LightKind, g: &GatherNode, l: &Node) -> bool {
             } else {
                 0.0
             };
+            let g_spread = if volume {
+                0.0
+            } else {
+                spread(g.normal.half_angle)
+            };
             let l_size = l_diag + distance * l_cone;
-            let g_size = g.bbox.diagonal_squared().sqrt() + distance * g_spread;
+            let g_size = g_diag + distance * g_spread;
             l_size >= GATHER_PREFERENCE * g_size
         }
     }
@@ -280,15 +309,20 @@ pub fn select_product_cut(
                 let ln = &*at_times(ltree, parent.light, gn.time);
                 // A child whose representative pair is the parent's reuses its value.
                 let shared = Some((parent.rep, parent.rep_mg, parent.rep_clamped, parent.ray));
-                let children: [(u32, u32); 2] = if split_light(ltree.kind, gn, ln) {
-                    ln.children
-                        .expect("a light cluster")
-                        .map(|c| (parent.gather, c))
-                } else {
-                    gn.children
-                        .expect("a gather cluster")
-                        .map(|c| (c, parent.light))
-                };
+                let root_diagonal = gtree.nodes[gtree.root() as usize]
+                    .bbox
+                    .diagonal_squared()
+                    .sqrt();
+                let children: [(u32, u32); 2] =
+                    if split_light(ltree.kind, gn, gtree.volume(), root_diagonal, ln) {
+                        ln.children
+                            .expect("a light cluster")
+                            .map(|c| (parent.gather, c))
+                    } else {
+                        gn.children
+                            .expect("a gather cluster")
+                            .map(|c| (c, parent.light))
+                    };
                 for (g, l) in children {
                     let (gt, lt) = (parent.gather_tree, parent.light_tree);
                     visit(s, gt, g, lt, l, shared, &mut stats, &mut total);
@@ -320,4 +354,101 @@ pub fn select_product_cut(
         }
         (radiance, stats)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Aabb, Cone};
+
+    /// A gather cluster over `bbox` with normals in `normal`.
+    fn gather(bbox: Aabb, normal: Cone) -> GatherNode {
+        GatherNode {
+            strength: 1.0,
+            bbox,
+            normal,
+            view: Cone::of(Vec3::Z),
+            kd: Vec3::ONE,
+            time: [0.0; 2],
+            children: Some([0, 1]),
+        }
+    }
+
+    /// A light cluster over `bbox` (positions, or directions for directional lights).
+    fn light(bbox: Aabb) -> Node {
+        Node {
+            intensity: Vec3::ONE,
+            bbox,
+            cone: Cone::of(Vec3::Y),
+            children: Some([0, 1]),
+            clamp_distance_squared: 0.0,
+        }
+    }
+
+    #[test]
+    fn scattering_points_spread_by_their_extent_not_by_a_cone_of_normals() {
+        let sphere = Cone {
+            axis: Vec3::Z,
+            half_angle: std::f32::consts::PI,
+        };
+        let segment = |length: f32| Aabb {
+            min: Vec3::ZERO,
+            max: Vec3::new(length, 0.0, 0.0),
+        };
+        // A sky of directions over a hemisphere: chord 3 (its box diagonal).
+        let sky = light(Aabb {
+            min: Vec3::new(-1.0, 0.0, -1.0),
+            max: Vec3::new(1.0, 1.0, 1.0),
+        });
+        let root = 1000.0;
+        let (whole, eighth) = (
+            gather(segment(root), sphere),
+            gather(segment(root / 8.0), sphere),
+        );
+        // As a surface cluster with normals all round it would always split itself first.
+        assert!(!split_light(
+            LightKind::Directional,
+            &whole,
+            false,
+            root,
+            &sky
+        ));
+        assert!(!split_light(
+            LightKind::Directional,
+            &eighth,
+            false,
+            root,
+            &sky
+        ));
+        // As scattering points: the whole segment (spread 1, 3 < 4 x 1) first, an eighth of it
+        // (spread 1/8, 3 >= 4 / 8) after the sky.
+        assert!(!split_light(
+            LightKind::Directional,
+            &whole,
+            true,
+            root,
+            &sky
+        ));
+        assert!(split_light(
+            LightKind::Directional,
+            &eighth,
+            true,
+            root,
+            &sky
+        ));
+        // Against point lights 10 units across and 500 away: a surface cluster's cone of
+        // normals counts over the distance (10 < 4 x (125 + 500 x 2)), scattering points'
+        // extent alone (10 >= 4 x 2, but not 10 >= 4 x 125).
+        let lamps = light(Aabb {
+            min: Vec3::new(0.0, 500.0, 0.0),
+            max: Vec3::new(10.0, 500.0, 0.0),
+        });
+        let (short, long) = (
+            gather(segment(2.0), sphere),
+            gather(segment(root / 8.0), sphere),
+        );
+        assert!(!split_light(LightKind::Omni, &long, false, root, &lamps));
+        assert!(split_light(LightKind::Omni, &short, true, root, &lamps));
+        assert!(!split_light(LightKind::Omni, &long, true, root, &lamps));
+    }
 }

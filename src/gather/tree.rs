@@ -124,6 +124,11 @@ impl<'a> GatherTree<'a> {
     pub fn representative(&self, node: u32, set: usize) -> u32 {
         self.points[self.representatives.get(node, set) as usize]
     }
+
+    /// Whether its points are a medium's scattering points.
+    pub fn volume(&self) -> bool {
+        std::ptr::eq(self.material, &crate::scene::VOLUME_MATERIAL)
+    }
 }
 
 /// One gather tree per material seen in a pixel, in the order the materials first appear
