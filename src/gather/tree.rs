@@ -1,7 +1,8 @@
 //! The gather trees of one pixel (Walter et al. 2006, section 4.1): the gather points of each
 //! material in a binary tree, built with the light trees' locally-ordered builder under the
-//! same size metric (strength for intensity), with representatives drawn by strength as the light
-//! trees draw theirs by intensity. Each node bounds every point below it: positions, normals,
+//! same size metric (strength for intensity), a medium's scattering points, which lie along
+//! the pixel's eye rays, sorted along that line instead (`Builder::AlongLine`), with
+//! representatives drawn by strength as the light trees draw theirs by intensity. Each node bounds every point below it: positions, normals,
 //! view directions and diffuse reflectance, what the bounds of `cuts` take as a receiver.
 
 use glam::Vec3;
@@ -194,7 +195,11 @@ impl<'a> GatherTree<'a> {
         } = Hierarchy::build(
             nodes,
             c2,
-            Builder::LocallyOrdered(GATHER_RADIUS),
+            if std::ptr::eq(material, &crate::scene::VOLUME_MATERIAL) {
+                Builder::AlongLine
+            } else {
+                Builder::LocallyOrdered(GATHER_RADIUS)
+            },
             GATHER_SETS,
             |node| {
                 Rng::new(
@@ -248,22 +253,32 @@ mod tests {
             Material::diffuse("b", Vec3::splat(0.3)),
         );
         let mut rng = Rng::new(5, Stream::Camera, &[]);
+        // Surface points of two materials, and a medium's scattering points (whose tree is
+        // built along a line).
+        let volume_material = &crate::scene::VOLUME_MATERIAL;
         let points: Vec<Point> = (0..40)
-            .map(|i| point(&mut rng, if i % 3 == 0 { &b } else { &a }))
+            .map(|i| {
+                let material = match i {
+                    _ if i % 3 == 0 => &b,
+                    _ if i % 4 == 1 => volume_material,
+                    _ => &a,
+                };
+                point(&mut rng, material)
+            })
             .collect();
         let leaves: Vec<(&Material, GatherNode)> = points
             .iter()
             .map(|p| {
-                (
-                    p.material,
-                    GatherNode::leaf(p.strength, p.p, p.n, p.wo, p.kd, false, 0.0),
-                )
+                let volume = std::ptr::eq(p.material, volume_material);
+                let leaf = GatherNode::leaf(p.strength, p.p, p.n, p.wo, p.kd, volume, 0.0);
+                (p.material, leaf)
             })
             .collect();
         let forest = GatherForest::build(&leaves, 1, 7, 1);
-        // Materials in the order they first appear: a (point 1), then b... point 0 is b.
-        assert_eq!(forest.trees.len(), 2);
+        // Materials in the order they first appear: point 0 is b, point 1 in the medium.
+        assert_eq!(forest.trees.len(), 3);
         assert!(std::ptr::eq(forest.trees[0].material, &b));
+        assert!(forest.trees[1].volume() && !forest.trees[0].volume());
         let mut seen = vec![false; points.len()];
         for tree in &forest.trees {
             assert_eq!(tree.nodes.len(), 2 * tree.points.len() - 1);

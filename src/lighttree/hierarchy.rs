@@ -4,6 +4,7 @@
 //! is drawn by; the builder ([`Builder`]) clusters, and [`Representatives`] draws.
 
 use super::agglomerate::agglomerate;
+use super::along_line::along_line;
 use super::cluster::{ClusterBounds, Clustering};
 use super::locally_ordered::locally_ordered;
 use super::representatives::Representatives;
@@ -45,6 +46,7 @@ impl<N: Clustered> Hierarchy<N> {
         let Clustering { merges, clusters } = match builder {
             Builder::LocallyOrdered(radius) => locally_ordered(&bounds, c2, radius),
             Builder::Greedy => agglomerate(&bounds, c2),
+            Builder::AlongLine => along_line(&bounds),
         };
         let n = leaves.len();
         let mut nodes = leaves;

@@ -4,6 +4,7 @@
 //! generic over bounded items, so that the gather trees of multidimensional lightcuts share it.
 
 mod agglomerate;
+mod along_line;
 mod cluster;
 mod hierarchy;
 mod locally_ordered;
@@ -13,6 +14,7 @@ mod tree;
 
 pub use crate::lights::LightKind;
 pub use agglomerate::{agglomerate, agglomerate_exhaustive};
+pub use along_line::along_line;
 pub use cluster::{ClusterBounds, Clustering};
 pub use hierarchy::{Clustered, Hierarchy};
 pub use locally_ordered::{RADIUS, locally_ordered};

@@ -103,6 +103,10 @@ pub enum Builder {
     /// Exact greedy clustering ([`agglomerate`](super::agglomerate), exact kd-tree search):
     /// the reference the fast builder is measured against; superlinear on oriented lights.
     Greedy,
+    /// Sorted along the longest axis of the leaves' box and merged as neighbours, pairwise in
+    /// rounds ([`along_line`](super::along_line)): for points on nearly one line, a pixel's
+    /// scattering points (the gather trees of a medium).
+    AlongLine,
 }
 
 impl Default for Builder {
