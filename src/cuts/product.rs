@@ -111,23 +111,17 @@ const GATHER_PREFERENCE: f32 = 4.0;
 /// their directions against the spread of the gather normals), so that the side that makes
 /// the bound loose is the one refined (Walter et al. 2006, section 4.2: refine the larger).
 ///
-/// A medium's scattering points (`volume`) have no normals: their phase function is the
-/// same toward every light, so a cluster of them spreads only by its extent. Against point
-/// lights that is its box diagonal; against directional lights, which have no distance to
-/// set it against, its box diagonal over `root_diagonal` (its gather tree's root's: the
-/// scale the tree's builder measures normals against too) stands in for the angle its
-/// extent subtends from what shadows it. On the fog scene at 0.02, against brute force on
+/// A medium's scattering points have no normals: their phase function is the same toward
+/// every light, so a cluster of them spreads only by its extent. Against point lights that
+/// is its box diagonal; against directional lights, which have no distance to set it
+/// against, its box diagonal over its gather tree's root's (`volume`: that diagonal, for a
+/// tree of scattering points; the scale the gather trees' builder measures normals against
+/// too) stands in for the angle its extent subtends from what shadows it. On the fog scene at 0.02, against brute force on
 /// 300 pixels (seeds 1, 2 and 3): 1.68%, 1.60% and 1.68% relative RMSE for 271, 283 and 278
 /// shadow rays per pixel, where the whole sphere's spread (the gather side always split
 /// first) gave 2.21%, 2.49% and 2.47% for 269, 286 and 276, and no spread (the light side
 /// always first) 3.81%, 3.50% and 4.00% (docs/benchmarks.md, "The fog's pairs").
-fn split_light(
-    kind: LightKind,
-    g: &GatherNode,
-    volume: bool,
-    root_diagonal: f32,
-    l: &Node,
-) -> bool {
+fn split_light(kind: LightKind, g: &GatherNode, volume: Option<f32>, l: &Node) -> bool {
     match (g.children, l.children) {
         (None, _) => return true,
         (_, None) => return false,
@@ -138,10 +132,9 @@ fn split_light(
     let l_diag = l.bbox.diagonal_squared().sqrt();
     match kind {
         LightKind::Directional => {
-            let g_spread = if volume {
-                g_diag / root_diagonal.max(f32::MIN_POSITIVE)
-            } else {
-                spread(g.normal.half_angle)
+            let g_spread = match volume {
+                Some(root_diagonal) => g_diag / root_diagonal.max(f32::MIN_POSITIVE),
+                None => spread(g.normal.half_angle),
             };
             l_diag >= GATHER_PREFERENCE * g_spread
         }
@@ -152,10 +145,9 @@ fn split_light(
             } else {
                 0.0
             };
-            let g_spread = if volume {
-                0.0
-            } else {
-                spread(g.normal.half_angle)
+            let g_spread = match volume {
+                Some(_) => 0.0,
+                None => spread(g.normal.half_angle),
             };
             let l_size = l_diag + distance * l_cone;
             let g_size = g_diag + distance * g_spread;
@@ -309,20 +301,22 @@ pub fn select_product_cut(
                 let ln = &*at_times(ltree, parent.light, gn.time);
                 // A child whose representative pair is the parent's reuses its value.
                 let shared = Some((parent.rep, parent.rep_mg, parent.rep_clamped, parent.ray));
-                let root_diagonal = gtree.nodes[gtree.root() as usize]
-                    .bbox
-                    .diagonal_squared()
-                    .sqrt();
-                let children: [(u32, u32); 2] =
-                    if split_light(ltree.kind, gn, gtree.volume(), root_diagonal, ln) {
-                        ln.children
-                            .expect("a light cluster")
-                            .map(|c| (parent.gather, c))
-                    } else {
-                        gn.children
-                            .expect("a gather cluster")
-                            .map(|c| (c, parent.light))
-                    };
+                // A tree of scattering points splits by its root's diagonal.
+                let volume = gtree.volume().then(|| {
+                    gtree.nodes[gtree.root() as usize]
+                        .bbox
+                        .diagonal_squared()
+                        .sqrt()
+                });
+                let children: [(u32, u32); 2] = if split_light(ltree.kind, gn, volume, ln) {
+                    ln.children
+                        .expect("a light cluster")
+                        .map(|c| (parent.gather, c))
+                } else {
+                    gn.children
+                        .expect("a gather cluster")
+                        .map(|c| (c, parent.light))
+                };
                 for (g, l) in children {
                     let (gt, lt) = (parent.gather_tree, parent.light_tree);
                     visit(s, gt, g, lt, l, shared, &mut stats, &mut total);
@@ -406,34 +400,20 @@ mod tests {
             gather(segment(root / 8.0), sphere),
         );
         // As a surface cluster with normals all round it would always split itself first.
-        assert!(!split_light(
-            LightKind::Directional,
-            &whole,
-            false,
-            root,
-            &sky
-        ));
-        assert!(!split_light(
-            LightKind::Directional,
-            &eighth,
-            false,
-            root,
-            &sky
-        ));
+        assert!(!split_light(LightKind::Directional, &whole, None, &sky));
+        assert!(!split_light(LightKind::Directional, &eighth, None, &sky));
         // As scattering points: the whole segment (spread 1, 3 < 4 x 1) first, an eighth of it
         // (spread 1/8, 3 >= 4 / 8) after the sky.
         assert!(!split_light(
             LightKind::Directional,
             &whole,
-            true,
-            root,
+            Some(root),
             &sky
         ));
         assert!(split_light(
             LightKind::Directional,
             &eighth,
-            true,
-            root,
+            Some(root),
             &sky
         ));
         // Against point lights 10 units across and 500 away: a surface cluster's cone of
@@ -447,8 +427,8 @@ mod tests {
             gather(segment(2.0), sphere),
             gather(segment(root / 8.0), sphere),
         );
-        assert!(!split_light(LightKind::Omni, &long, false, root, &lamps));
-        assert!(split_light(LightKind::Omni, &short, true, root, &lamps));
-        assert!(!split_light(LightKind::Omni, &long, true, root, &lamps));
+        assert!(!split_light(LightKind::Omni, &long, None, &lamps));
+        assert!(split_light(LightKind::Omni, &short, Some(root), &lamps));
+        assert!(!split_light(LightKind::Omni, &long, Some(root), &lamps));
     }
 }

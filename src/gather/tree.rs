@@ -1,9 +1,10 @@
 //! The gather trees of one pixel (Walter et al. 2006, section 4.1): the gather points of each
 //! material in a binary tree, built with the light trees' locally-ordered builder under the
-//! same size metric (strength for intensity), a medium's scattering points, which lie along
-//! the pixel's eye rays, sorted along that line instead (`Builder::AlongLine`), with
-//! representatives drawn by strength as the light trees draw theirs by intensity. Each node bounds every point below it: positions, normals,
-//! view directions and diffuse reflectance, what the bounds of `cuts` take as a receiver.
+//! same size metric (strength for intensity), or, for a medium's scattering points, which lie
+//! along the pixel's eye rays, along that line (`Builder::AlongLine`); representatives are
+//! drawn by strength as the light trees draw theirs by intensity. Each node bounds every
+//! point below it: positions, normals, view directions and diffuse reflectance, what the
+//! bounds of `cuts` take as a receiver.
 
 use glam::Vec3;
 
@@ -128,7 +129,7 @@ impl<'a> GatherTree<'a> {
 
     /// Whether its points are a medium's scattering points.
     pub fn volume(&self) -> bool {
-        std::ptr::eq(self.material, &crate::scene::VOLUME_MATERIAL)
+        is_volume(self.material)
     }
 }
 
@@ -195,7 +196,7 @@ impl<'a> GatherTree<'a> {
         } = Hierarchy::build(
             nodes,
             c2,
-            if std::ptr::eq(material, &crate::scene::VOLUME_MATERIAL) {
+            if is_volume(material) {
                 Builder::AlongLine
             } else {
                 Builder::LocallyOrdered(GATHER_RADIUS)
@@ -216,6 +217,11 @@ impl<'a> GatherTree<'a> {
             representatives,
         }
     }
+}
+
+/// Whether `material` is a medium's: the material of its scattering points.
+fn is_volume(material: &Material) -> bool {
+    std::ptr::eq(material, &crate::scene::VOLUME_MATERIAL)
 }
 
 #[cfg(test)]
