@@ -11,7 +11,7 @@ use super::values::whole;
 use crate::error::{Error, Result};
 use crate::image::check_writable;
 use crate::render::{Pilot, Prepared, write_prepared};
-use crate::scene::{Fingerprint, Method, Scene};
+use crate::scene::{Fingerprint, Scene};
 
 /// Arguments of `lightcuts prepare`.
 #[derive(Debug, Args)]
@@ -78,11 +78,7 @@ pub fn run(args: &PrepareArgs) -> Result<()> {
     let pilot_start = Instant::now();
     let integrator = prepared.scene.settings.resolve()?;
     let method = integrator.method();
-    let per_pixel = !matches!(
-        method,
-        Method::Swz94 | Method::Fernandez02 | Method::Donikian06 | Method::Reconstruction
-    );
-    let pilot = if per_pixel && prepared.scene.unsupported(method).is_none() {
+    let pilot = if !method.per_tile() && prepared.scene.unsupported(method).is_none() {
         Some(pool.install(|| Pilot::measure(&prepared, integrator, threads))?)
     } else {
         None

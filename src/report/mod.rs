@@ -157,7 +157,7 @@ pub struct BenchConfig {
     /// longer than this is timed on the subset and scaled instead; a first run that does
     /// take longer is not repeated.
     pub max_seconds: f64,
-    /// A per-tile setting (see [`per_tile`]) whose frame is predicted (from a crop) to take
+    /// A per-tile setting (see [`Method::per_tile`]) whose frame is predicted (from a crop) to take
     /// longer than this is not run.
     pub skip_seconds: f64,
     /// The date the rows are stamped with ("YYYY-MM-DD", see [`today`]).
@@ -286,7 +286,7 @@ pub fn run_scene(
             // A setting of no more effort was predicted over the limit: this one would take
             // longer still, and predicting it on the crop could itself take that long.
             Row::skipped(*setting, cheaper.seconds, &config.measured)
-        } else if per_tile(setting.method) {
+        } else if setting.method.per_tile() {
             // The crop predicts the frame's time: it holds whole tiles and regions, as the
             // frame does, where scattered pixels would each pay for a tile of their own.
             let (crop, crop_pixels) = centre_crop(width, height);
@@ -375,16 +375,6 @@ impl Row {
             ..self
         })
     }
-}
-
-/// Whether the method pays for work per tile (swz94, fernandez02, donikian06) or for image
-/// samples shared by the pixels around them (reconstruction): scattered pixels do not share
-/// that work, so their time on them does not predict their time on the frame.
-pub fn per_tile(method: Method) -> bool {
-    matches!(
-        method,
-        Method::Swz94 | Method::Fernandez02 | Method::Donikian06 | Method::Reconstruction
-    )
 }
 
 /// Tiles and regions of the per-tile methods divide this many pixels (swz94's and

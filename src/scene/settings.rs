@@ -83,6 +83,17 @@ impl Method {
         Method::Reconstruction,
     ];
 
+    /// Whether the method pays for work per tile (swz94, fernandez02, donikian06) or for image
+    /// samples shared by the pixels around them (reconstruction): scattered pixels do not
+    /// share that work, so their time on them does not predict their time on the frame (the
+    /// report times such methods on a crop; `prepare` times no pilot for them).
+    pub fn per_tile(self) -> bool {
+        matches!(
+            self,
+            Method::Swz94 | Method::Fernandez02 | Method::Donikian06 | Method::Reconstruction
+        )
+    }
+
     /// The name used in scene files, the CLI and the stats.
     pub fn name(self) -> &'static str {
         match self {
