@@ -89,6 +89,113 @@ fn a_prepared_scene_renders_the_same_bits_as_making_it_anew() {
     }
 }
 
+/// A floor with UVs under a textured, partly emitting material, an environment map with a
+/// gradient, and a sun and sky: the parts of a scene the bundled scenes do not have, written
+/// into `dir`; the scene file's path. Its film is 32 x 24, its seed 1.
+fn textured_sky_scene(dir: &Dir) -> PathBuf {
+    dir.write(
+        "floor.obj",
+        "mtllib floor.mtl\nusemtl tex\nv -1000 0 -1000\nv -1000 0 1000\nv 1000 0 1000\n\
+         v 1000 0 -1000\nvt 0 1\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/1 2/2 3/3 4/4\n",
+    );
+    dir.write(
+        "floor.mtl",
+        "newmtl tex\nKd 0.5 1.0 0.8\nmap_Kd tex.exr\nKe 0.1 0.1 0.1\nmap_Ke tex.exr\n",
+    );
+    let texels: Vec<[f32; 3]> = (0..12).map(|i| [i as f32 / 12.0, 0.5, 1.0]).collect();
+    lightcuts::image::write_exr(&dir.path("tex.exr"), &Image::full(4, 3, texels)).unwrap();
+    let sky: Vec<[f32; 3]> = (0..32).map(|i| [1.0, i as f32 / 8.0, 0.25]).collect();
+    lightcuts::image::write_exr(&dir.path("map.exr"), &Image::full(8, 4, sky)).unwrap();
+    dir.write(
+        "scene.toml",
+        "[film]\nwidth = 32\nheight = 24\n\n[camera]\nposition = [0.0, 800.0, 300.0]\n\
+         look_at = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov_y_deg = 60.0\n\n\
+         [render]\nmethod = \"lightcuts\"\n\n[[mesh]]\nobj = \"floor.obj\"\n\n\
+         [area_lights]\nsamples = 64\n\n[environment]\nexr = \"map.exr\"\nlights = 50\n\n\
+         [sun]\ndirection = [0.3, 1.0, 0.2]\nturbidity = 3.0\nintensity_scale = 0.5\nsky_lights = 40\n",
+    )
+}
+
+#[test]
+fn every_part_of_a_scene_comes_back_from_its_prepared_file() {
+    // The prepared file holds the scene as loaded (a render from it reads no mesh): each
+    // bundled scene (area lights, VPLs, a thin lens, a medium, moving meshes) and one with
+    // textures, an environment map and a sun renders the same file from it as from its
+    // scene file.
+    let dir = Dir::new();
+    let textured = textured_sky_scene(&dir);
+    let scenes = [
+        repository("scenes/cornell-box/scene.toml"),
+        repository("scenes/cornell-box/indirect.toml"),
+        repository("scenes/depth-of-field/scene.toml"),
+        repository("scenes/fog/scene.toml"),
+        repository("scenes/motion-blur/scene.toml"),
+        textured.clone(),
+    ];
+    let (fresh, read) = (dir.path("fresh.exr"), dir.path("read.exr"));
+    let prep = dir.path("scene.prep");
+    let p = prep.to_str().unwrap();
+    for scene in &scenes {
+        let s = scene.to_str().unwrap();
+        ok(&[&["prepare", s, "-o", p, "--quiet"], &SIZE[..]].concat());
+        ok(&[
+            &["render", s, "-o", fresh.to_str().unwrap(), "--quiet"],
+            &SIZE[..],
+        ]
+        .concat());
+        let r = read.to_str().unwrap();
+        ok(&[
+            &["render", s, "-o", r, "--prepared", p, "--quiet"],
+            &SIZE[..],
+        ]
+        .concat());
+        let image = read_exr(&read).unwrap();
+        assert!(image.pixels.iter().any(|p| p[1] > 0.0), "{s}: lit");
+        assert_eq!(bytes(&fresh), bytes(&read), "{s}: the same file");
+    }
+
+    // The scene file's own film and seed come back, not those `prepare` was told: the file
+    // was prepared at 24 x 16 with seed 7; a render of it asks for the scene's seed 1 and is
+    // refused, and one with --seed 7 renders the scene file's 32 x 24.
+    let t = textured.to_str().unwrap();
+    ok(&[
+        &["prepare", t, "-o", p, "--quiet", "--seed", "7"],
+        &SIZE[..],
+    ]
+    .concat());
+    let r = read.to_str().unwrap();
+    let err = refused(&["render", t, "-o", r, "--prepared", p]);
+    assert!(err.contains("seed 7") && err.contains("seed 1"), "{err}");
+    ok(&[
+        "render",
+        t,
+        "-o",
+        r,
+        "--prepared",
+        p,
+        "--seed",
+        "7",
+        "--quiet",
+    ]);
+    let image = read_exr(&read).unwrap();
+    assert_eq!((image.width, image.height), (32, 24));
+
+    // An edited texture or map makes the file stale, as an edited mesh does.
+    for (name, other) in [("tex.exr", 0.75f32), ("map.exr", 2.0)] {
+        ok(&["prepare", t, "-o", p, "--quiet"]);
+        let path = dir.path(name);
+        let image = read_exr(&path).unwrap();
+        let edited = Image::full(
+            image.width,
+            image.height,
+            vec![[other; 3]; image.pixels.len()],
+        );
+        lightcuts::image::write_exr(&path, &edited).unwrap();
+        let err = refused(&["render", t, "-o", r, "--prepared", p]);
+        assert!(err.contains(&format!("{name} has changed")), "{err}");
+    }
+}
+
 #[test]
 fn a_stale_foreign_damaged_or_mismatched_prepared_scene_is_refused() {
     let dir = Dir::new();

@@ -1,6 +1,6 @@
-//! `lightcuts prepare SCENE -o SCENE.prep`: the lights and light trees made once, for the
-//! tiles of a render farm to read (`lightcuts render --prepared`), with a pilot of each
-//! row's work for their bands.
+//! `lightcuts prepare SCENE -o SCENE.prep`: the scene, its lights and light trees made once,
+//! for the tiles of a render farm to read (`lightcuts render --prepared`), with a pilot of
+//! each row's work for their bands.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -10,7 +10,7 @@ use clap::Args;
 use super::values::whole;
 use crate::error::{Error, Result};
 use crate::image::check_writable;
-use crate::render::{Pilot, Prepared, write_prepared};
+use crate::render::{AsWritten, Pilot, Prepared, write_prepared};
 use crate::scene::{Fingerprint, Scene};
 
 /// Arguments of `lightcuts prepare`.
@@ -55,6 +55,10 @@ pub fn run(args: &PrepareArgs) -> Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
+    let written = AsWritten {
+        film: scene.film,
+        seed: scene.seed,
+    };
     super::render::apply_size(&mut scene, args.width, args.height, args.spp)?;
     if let Some(seed) = args.seed {
         scene.seed = seed;
@@ -86,7 +90,7 @@ pub fn run(args: &PrepareArgs) -> Result<()> {
     let pilot_seconds = pilot_start.elapsed().as_secs_f64();
     prepared.rays.check_queries()?;
     let has_pilot = pilot.is_some();
-    write_prepared(&args.output, &prepared, &fingerprint, pilot)?;
+    write_prepared(&args.output, &prepared, &fingerprint, written, pilot)?;
     if !args.quiet {
         let bytes = std::fs::metadata(&args.output).map_or(0, |m| m.len());
         eprintln!(

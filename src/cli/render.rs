@@ -14,8 +14,8 @@ use crate::image::{
     write_false_color_marked, write_png, write_sparse,
 };
 use crate::render::{
-    IndirectReport, Pixels, Prepared, RenderOptions, RenderOutput, RenderStats, Seconds, Selection,
-    read_prepared, read_prepared_header, render_observed,
+    IndirectReport, Pixels, Prepared, PreparedFile, RenderOptions, RenderOutput, RenderStats,
+    Seconds, Selection, render_observed,
 };
 use crate::scene::{Fingerprint, Method, MethodSettings, Scene, Settings};
 
@@ -159,7 +159,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if args.threads == Some(0) {
         return Err(Error::Usage("--threads must be at least 1".into()));
     }
-    let mut scene = Scene::load(&args.scene)?;
+    // A prepared scene holds the scene as loaded: its meshes are not parsed again.
+    let (mut scene, prepared_file) = match &args.prepared {
+        Some(path) => {
+            let (scene, file) = PreparedFile::open(path, &args.scene)?;
+            (scene, Some((path, file)))
+        }
+        None => (Scene::load(&args.scene)?, None),
+    };
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
@@ -171,31 +178,30 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let seed = args.seed.unwrap_or(scene.seed);
     scene.seed = seed;
 
-    // The scene's files are hashed for the prepared file's check and for the EXR's record
-    // of what made it; a PNG or a sparse file records nothing.
-    let fingerprint = if args.prepared.is_some() || out_ext == "exr" {
-        Some(Fingerprint::of(&scene)?)
-    } else {
-        None
+    // The scene's files are hashed for the EXR's record of what made it (a prepared scene's
+    // were, when it was opened); a PNG or a sparse file records nothing.
+    let fingerprint = match &prepared_file {
+        Some((_, file)) => Some(file.header().fingerprint.clone()),
+        None if out_ext == "exr" => Some(Fingerprint::of(&scene)?),
+        None => None,
     };
     // A tile and its bands: at equal work where the prepared scene has a pilot of this frame.
     let (w, h) = (scene.film.width, scene.film.height);
-    let tile = match (args.tile, &args.prepared, &fingerprint) {
-        (None, _, _) => None,
-        (Some(tile), Some(path), Some(fingerprint)) => {
-            let header = read_prepared_header(path, &scene, fingerprint)?;
-            Some((
-                tile,
-                match header.pilot {
-                    Some(p) if (p.width, p.height) == (w, h) && p.rows.len() == h as usize => {
-                        Bands::by_work(tile.count, &p.rows)?
-                    }
-                    _ => Bands::even(tile.count, h)?,
-                },
-            ))
-        }
-        (Some(tile), _, _) => Some((tile, Bands::even(tile.count, h)?)),
-    };
+    let tile = args.tile.map(|tile| {
+        let pilot = prepared_file
+            .as_ref()
+            .and_then(|(_, f)| f.header().pilot.as_ref());
+        Ok((
+            tile,
+            match pilot {
+                Some(p) if (p.width, p.height) == (w, h) && p.rows.len() == h as usize => {
+                    Bands::by_work(tile.count, &p.rows)?
+                }
+                _ => Bands::even(tile.count, h)?,
+            },
+        ))
+    });
+    let tile = tile.transpose()?;
     let selection = selection(args, &scene, tile.as_ref());
     // Validate the selection before the (possibly long) light conversion.
     let pixel_count = selection
@@ -224,9 +230,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
 
     let threads = args.threads.unwrap_or(0);
-    let prepared = match (&args.prepared, &fingerprint) {
-        (Some(path), Some(fingerprint)) => read_prepared(path, scene, fingerprint, threads)?,
-        _ => Prepared::new(scene, threads)?,
+    let prepared = match prepared_file {
+        Some((path, file)) => file.into_prepared(path, scene, threads)?,
+        None => Prepared::new(scene, threads)?,
     };
     // Built here so that their time is not counted as render time.
     if method.uses_trees() {

@@ -43,7 +43,7 @@ pub use pilot::Pilot;
 pub use power::Power;
 pub use prepared::Prepared;
 pub use prepared_file::{
-    FORMAT_VERSION, MAGIC, PreparedHeader, layout_probe, read_prepared, read_prepared_header,
+    AsWritten, FORMAT_VERSION, MAGIC, PreparedFile, PreparedHeader, layout_probe,
     representative_sets, write_prepared,
 };
 pub use reconstruction::Reconstruction;

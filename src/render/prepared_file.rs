@@ -1,9 +1,11 @@
 //! The prepared-scene file of `lightcuts prepare`: everything a render does before its first
-//! eye ray that does not need the ray tracer's acceleration structure (the point lights from
-//! every source, the VPLs, the light trees with their representative sets), written once so
-//! that the tiles of a render farm read it instead of each redoing it, and the pilot's
-//! estimate of each row's work ([`Pilot`]), so that they cut their bands at equal work. The
-//! geometry is not in it: every render still reads the meshes and builds Embree's scene.
+//! eye ray that does not need the ray tracer's acceleration structure (the scene as loaded,
+//! its meshes, materials, textures and maps included; the point lights from every source, the
+//! VPLs, the light trees with their representative sets), written once so that the tiles of
+//! a render farm read it instead of each redoing it, and the pilot's estimate of each row's
+//! work ([`Pilot`]), so that they cut their bands at equal work. A render that reads it
+//! parses no OBJ: it hashes the files the scene was made from, to know that they are
+//! unchanged, and builds Embree's scene from the stored triangles.
 //!
 //! Layout, all integers little-endian:
 //!
@@ -16,11 +18,12 @@
 //! | rest | the payload: the lights, their origins, what instant radiosity made and the trees, postcard |
 //!
 //! The header is read and checked before the payload is decoded: the format version, the
-//! build's layout probe (a hash of a tiny scene's trees serialised, so that a build whose
-//! light-tree nodes changed refuses an older file instead of misreading it), the scene's
-//! [`Fingerprint`] against the files as they are now, the seed and the representative sets,
-//! and the payload's length and SHA-256 (a truncated or damaged file is refused). Every
-//! mismatch is an input error (exit 2) saying what to do: prepare again.
+//! build's layout probe (a hash of a tiny scene and its trees serialised, so that a build
+//! whose scene types or light-tree nodes changed refuses an older file instead of misreading
+//! it), the scene's [`Fingerprint`] against the files it names as they are now, and the
+//! payload's length and SHA-256 (a truncated or damaged file is refused); once the render's
+//! flags are laid over the scene, its seed and representative sets. Every mismatch is an
+//! input error (exit 2) saying what to do: prepare again.
 //!
 //! Postcard (serde) rather than a hand-written format: its wire format is specified and
 //! stable since 1.0, compact (variable-length integers, floats as their bits, so that the
@@ -30,7 +33,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -40,14 +43,18 @@ use crate::error::{Error, Result};
 use crate::lights::{DirectionalLight, IndirectStats, LightSet, OmniLight, OrientedLight, Origins};
 use crate::lighttree::{LightTree, LightTrees, MAX_REPRESENTATIVE_SETS};
 use crate::limits::{exceeds_available_memory, format_bytes};
-use crate::scene::{Fingerprint, Scene};
+use crate::math::Aabb;
+use crate::scene::{
+    Environment, EnvironmentLight, Film, Fingerprint, Geometry, IndirectSettings, LatLong, Lens,
+    Lobe, Material, Medium, Placement, Scene, Settings, Texture, View,
+};
 
 /// The first eight bytes of a prepared-scene file.
 pub const MAGIC: [u8; 8] = *b"lcprep\n\0";
 
 /// The version of the layout above and of the header; raised whenever either changes (2:
-/// the pilot).
-pub const FORMAT_VERSION: u32 = 2;
+/// the pilot; 3: the scene).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// What a prepared-scene file says about itself, checked before its payload is read.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,9 +81,22 @@ pub struct PreparedHeader {
     pub pilot: Option<Pilot>,
 }
 
+/// The scene file's own film and seed. `prepare`'s flags may override them in the scene it
+/// prepares; a render of the prepared file starts from the file's, as a render of the scene
+/// file does, and lays its own flags over them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AsWritten {
+    /// `[film]` as the scene file has it.
+    pub film: Film,
+    /// `[render] seed` as the scene file has it.
+    pub seed: u64,
+}
+
 /// What a prepared scene holds, borrowed for writing.
 #[derive(Serialize)]
 struct PayloadRef<'a> {
+    scene: &'a Scene,
+    written: AsWritten,
     lights: &'a LightSet,
     origins: &'a Origins,
     indirect: &'a IndirectStats,
@@ -86,6 +106,8 @@ struct PayloadRef<'a> {
 /// What a prepared scene holds, read back: the fields of [`PayloadRef`] in its order.
 #[derive(Deserialize)]
 struct Payload {
+    scene: Scene,
+    written: AsWritten,
     lights: LightSet,
     origins: Origins,
     indirect: IndirectStats,
@@ -105,15 +127,19 @@ pub fn representative_sets(scene: &Scene) -> u32 {
 }
 
 /// Writes `prepared` (its trees are built first if they were not) to `path`, with the
-/// fingerprint of its scene's files and `pilot`. The file is written beside `path` and
-/// renamed into place, so that a reader never sees half of one.
+/// fingerprint of its scene's files, the scene file's own film and seed (`written`) and
+/// `pilot`. The file is written beside `path` and renamed into place, so that a reader never
+/// sees half of one.
 pub fn write_prepared(
     path: &Path,
     prepared: &Prepared,
     fingerprint: &Fingerprint,
+    written: AsWritten,
     pilot: Option<Pilot>,
 ) -> Result<()> {
     let payload = postcard::to_allocvec(&PayloadRef {
+        scene: &prepared.scene,
+        written,
         lights: &prepared.lights,
         origins: &prepared.origins,
         indirect: &prepared.indirect,
@@ -146,106 +172,131 @@ pub fn write_prepared(
     crate::image::write_atomically(path, write)
 }
 
-/// Reads the prepared scene at `path` for `scene` (loaded from its files, with the seed and
-/// eye rays per pixel of the render that asks) and builds the ray-tracing scene with at most
-/// `threads` Embree threads (0: all cores). Refuses, as input errors, a file that is not one,
-/// of another format or build, made from other files than `scene`'s as they are now
-/// (`fingerprint`), with another seed or number of representative sets, or damaged.
-pub fn read_prepared(
-    path: &Path,
-    scene: Scene,
-    fingerprint: &Fingerprint,
-    threads: usize,
-) -> Result<Prepared> {
-    let (header, payload) = read_checked(path, &scene, fingerprint)?;
-    let bad = |message: String| Error::file(path, message);
-    let Payload {
-        lights,
-        origins,
-        indirect,
-        trees,
-    } = postcard::from_bytes(&payload)
-        .map_err(|e| bad(format!("cannot decode the prepared scene: {e}")))?;
-    let counts = lights.counts();
-    if counts.as_array().map(|&n| n as u64) != header.lights {
-        return Err(bad("the light counts differ from its header's".into()));
-    }
-    check_trees(&lights, &trees, header.representative_sets as usize).map_err(bad)?;
-    Prepared::from_parts(scene, threads, lights, origins, indirect, trees)
+/// A prepared-scene file, read and checked against the files of its scene as they are now:
+/// what it made of the scene, for [`PreparedFile::into_prepared`] to join with the scene
+/// [`PreparedFile::open`] gave (the render's flags laid over it).
+pub struct PreparedFile {
+    header: PreparedHeader,
+    lights: LightSet,
+    origins: Origins,
+    indirect: IndirectStats,
+    trees: LightTrees,
 }
 
-/// Reads the header of the prepared scene at `path` and checks it against `scene` and the
-/// build; with the payload, whose checksum was verified.
-fn read_checked(
-    path: &Path,
-    scene: &Scene,
-    fingerprint: &Fingerprint,
-) -> Result<(PreparedHeader, Vec<u8>)> {
-    let bad = |message: String| Error::file(path, message);
-    let size = std::fs::metadata(path)
-        .map_err(|e| bad(format!("cannot read: {e}")))?
-        .len();
-    if let Some(why) = exceeds_available_memory(size) {
-        return Err(bad(format!(
-            "{} prepared scene: {why}",
-            format_bytes(size as f64)
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    let (header, payload) = decode_header(path, &bytes, scene, fingerprint)?;
-    if payload.len() as u64 != header.payload_bytes {
-        return Err(bad(format!(
-            "truncated or damaged: {} bytes of payload, the header says {}",
-            payload.len(),
-            header.payload_bytes
-        )));
-    }
-    if <[u8; 32]>::from(Sha256::digest(payload)) != header.payload_sha256 {
-        return Err(bad("damaged: the payload's checksum does not match".into()));
-    }
-    Ok((header, payload.to_vec()))
-}
-
-/// Reads and checks the header of the prepared scene at `path` against `scene` and the
-/// build ([`read_prepared`]'s checks but the payload's): what a tile needs before it knows
-/// its rows. The payload is checked when it is read.
-pub fn read_prepared_header(
-    path: &Path,
-    scene: &Scene,
-    fingerprint: &Fingerprint,
-) -> Result<PreparedHeader> {
-    use std::io::Read;
-    let bad = |message: String| Error::file(path, message);
-    let mut file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    let mut prefix = vec![0u8; 20];
-    // A short file is refused by `decode_header` with the rest.
-    let n = file
-        .read(&mut prefix)
-        .map_err(|e| bad(format!("cannot read: {e}")))?;
-    prefix.truncate(n);
-    if n == 20 && prefix[..8] == MAGIC {
-        let header_len = u64::from_le_bytes(prefix[12..20].try_into().expect("8 bytes"));
-        let size = file.metadata().map_or(0, |m| m.len());
-        if header_len <= size {
-            let mut header = vec![0u8; header_len as usize];
-            file.read_exact(&mut header)
-                .map_err(|e| bad(format!("cannot read: {e}")))?;
-            prefix.extend(header);
+impl PreparedFile {
+    /// Reads the prepared scene at `path` for the scene file at `scene_path`, with its scene
+    /// as the scene file and the files it names load (the file's own film and seed; its
+    /// path and inputs `scene_path`'s), so that a render reads no mesh. Refuses, as input
+    /// errors, a file that is not one, of another format or build, made from other files
+    /// than `scene_path`'s as they are now, or damaged.
+    pub fn open(path: &Path, scene_path: &Path) -> Result<(Scene, PreparedFile)> {
+        let bad = |message: String| Error::file(path, message);
+        let again = format!("run `lightcuts prepare {}` again", scene_path.display());
+        let size = std::fs::metadata(path)
+            .map_err(|e| bad(format!("cannot read: {e}")))?
+            .len();
+        if let Some(why) = exceeds_available_memory(size) {
+            return Err(bad(format!(
+                "{} prepared scene: {why}",
+                format_bytes(size as f64)
+            )));
         }
+        let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+        let (header, payload) = decode_header(path, &bytes, &again)?;
+        let inputs = header.fingerprint.paths(scene_path);
+        let now = Fingerprint::of_files(scene_path, &inputs)?;
+        if let Some(what) = header.fingerprint.difference(&now) {
+            return Err(bad(format!(
+                "stale or foreign: made from other files than {} ({what}): {again}",
+                scene_path.display()
+            )));
+        }
+        if payload.len() as u64 != header.payload_bytes {
+            return Err(bad(format!(
+                "truncated or damaged: {} bytes of payload, the header says {}",
+                payload.len(),
+                header.payload_bytes
+            )));
+        }
+        if <[u8; 32]>::from(Sha256::digest(payload)) != header.payload_sha256 {
+            return Err(bad("damaged: the payload's checksum does not match".into()));
+        }
+        let Payload {
+            mut scene,
+            written,
+            lights,
+            origins,
+            indirect,
+            trees,
+        } = postcard::from_bytes(payload)
+            .map_err(|e| bad(format!("cannot decode the prepared scene: {e}")))?;
+        let counts = lights.counts();
+        if counts.as_array().map(|&n| n as u64) != header.lights {
+            return Err(bad("the light counts differ from its header's".into()));
+        }
+        check_trees(&lights, &trees, header.representative_sets as usize).map_err(bad)?;
+        check_scene(&scene).map_err(bad)?;
+        scene.path = scene_path.to_path_buf();
+        scene.inputs = inputs;
+        scene.film = written.film;
+        scene.seed = written.seed;
+        let file = PreparedFile {
+            header,
+            lights,
+            origins,
+            indirect,
+            trees,
+        };
+        Ok((scene, file))
     }
-    decode_header(path, &prefix, scene, fingerprint).map(|(header, _)| header)
+
+    /// The header: the files the scene was made from (as they are now: `open` checked), the
+    /// pilot.
+    pub fn header(&self) -> &PreparedHeader {
+        &self.header
+    }
+
+    /// The prepared scene of `scene` (the scene [`open`](Self::open) gave, the render's flags
+    /// over it), with the ray-tracing scene built with at most `threads` Embree threads (0:
+    /// all cores). Refuses, as input errors naming `path` (the file's), another seed or
+    /// number of representative sets than it was prepared with.
+    pub fn into_prepared(self, path: &Path, scene: Scene, threads: usize) -> Result<Prepared> {
+        let bad = |message: String| Error::file(path, message);
+        let again = format!("run `lightcuts prepare {}` again", scene.path.display());
+        let header = &self.header;
+        if header.seed != scene.seed {
+            return Err(bad(format!(
+                "prepared with seed {}, the render asks for seed {}: {again} with --seed {}",
+                header.seed, scene.seed, scene.seed
+            )));
+        }
+        let sets = representative_sets(&scene);
+        if header.representative_sets != sets {
+            return Err(bad(format!(
+                "prepared with {} representative sets (one per eye ray of a pixel, at most {MAX_REPRESENTATIVE_SETS}), the render needs {sets}: {again} with --spp {}",
+                header.representative_sets, scene.film.spp
+            )));
+        }
+        Prepared::from_parts(
+            scene,
+            threads,
+            self.lights,
+            self.origins,
+            self.indirect,
+            self.trees,
+        )
+    }
 }
 
-/// Decodes and checks the header at the start of `bytes` (a prepared scene's file, or its
-/// start) read from `path`; with the bytes after it.
+/// Decodes and checks the header at the start of `bytes` (a prepared scene's file) read from
+/// `path`: the magic, the format version and the build's layout (`again`: what to do about
+/// a mismatch); with the bytes after it.
 fn decode_header<'b>(
     path: &Path,
     bytes: &'b [u8],
-    scene: &Scene,
-    fingerprint: &Fingerprint,
+    again: &str,
 ) -> Result<(PreparedHeader, &'b [u8])> {
     let bad = |message: String| Error::file(path, message);
-    let again = format!("run `lightcuts prepare {}` again", scene.path.display());
     if bytes.len() < 20 || bytes[..8] != MAGIC {
         return Err(bad(
             "not a prepared scene (lightcuts prepare writes them)".into()
@@ -267,30 +318,61 @@ fn decode_header<'b>(
         .map_err(|e| bad(format!("cannot decode the header: {e}")))?;
     if header.layout != layout_probe() {
         return Err(bad(format!(
-            "written by another build of lightcuts ({}) whose light trees are laid out differently: {again}",
+            "written by another build of lightcuts ({}) whose scenes or light trees are laid out differently: {again}",
             header.program
         )));
     }
-    if let Some(what) = header.fingerprint.difference(fingerprint) {
-        return Err(bad(format!(
-            "stale or foreign: made from other files than {} ({what}): {again}",
-            scene.path.display()
-        )));
-    }
-    if header.seed != scene.seed {
-        return Err(bad(format!(
-            "prepared with seed {}, the render asks for seed {}: {again} with --seed {}",
-            header.seed, scene.seed, scene.seed
-        )));
-    }
-    let sets = representative_sets(scene);
-    if header.representative_sets != sets {
-        return Err(bad(format!(
-            "prepared with {} representative sets (one per eye ray of a pixel, at most {MAX_REPRESENTATIVE_SETS}), the render needs {sets}: {again} with --spp {}",
-            header.representative_sets, scene.film.spp
-        )));
+    if header.fingerprint.files.is_empty() {
+        return Err(bad("names no scene file".into()));
     }
     Ok((header, payload))
+}
+
+/// Checks what the renderers index by in a decoded scene (textures and maps check their
+/// own sizes as they are decoded): vertices, uvs and motions of one count, triangles'
+/// vertices and materials among them, materials' textures among the textures.
+fn check_scene(scene: &Scene) -> Result<(), String> {
+    let g = &scene.geometry;
+    let n = g.positions.len();
+    if g.uvs.len() != n || !(g.motion.is_empty() || g.motion.len() == n) {
+        return Err(format!(
+            "{n} vertices with {} uvs and {} motions",
+            g.uvs.len(),
+            g.motion.len()
+        ));
+    }
+    if g.triangle_materials.len() != g.triangles.len() {
+        return Err(format!(
+            "{} triangles with {} materials",
+            g.triangles.len(),
+            g.triangle_materials.len()
+        ));
+    }
+    if let Some(t) = g
+        .triangles
+        .iter()
+        .position(|t| t.iter().any(|&v| v as usize >= n))
+    {
+        return Err(format!("triangle {t} has a vertex out of range"));
+    }
+    let materials = scene.materials.len();
+    if let Some(t) = g
+        .triangle_materials
+        .iter()
+        .position(|&m| m as usize >= materials)
+    {
+        return Err(format!("triangle {t} has a material out of range"));
+    }
+    let textures = scene.textures.len();
+    if let Some(m) = scene.materials.iter().find(|m| {
+        [m.kd_texture, m.emission_texture]
+            .iter()
+            .flatten()
+            .any(|&t| t >= textures)
+    }) {
+        return Err(format!("material '{}' has a texture out of range", m.name));
+    }
+    Ok(())
 }
 
 /// Checks what the renderers index by without bounds they could check: each tree has its
@@ -335,9 +417,11 @@ fn check_trees(lights: &LightSet, trees: &LightTrees, sets: usize) -> Result<(),
     Ok(())
 }
 
-/// SHA-256 of the trees of three fixed lights (one of each type, two representative sets),
-/// serialised: it changes when the node layout or the trees' construction does, so that a
-/// file written by a build that differs there is refused rather than misread.
+/// SHA-256 of a fixed payload, serialised: a scene with one of everything a scene can hold
+/// and the trees of three fixed lights (one of each type, two representative sets). It
+/// changes when the layout of the scene's types, of the light-tree nodes or the trees'
+/// construction does, so that a file written by a build that differs there is refused rather
+/// than misread (postcard's encoding does not describe itself).
 pub fn layout_probe() -> [u8; 32] {
     let lights = LightSet {
         omni: vec![
@@ -363,7 +447,13 @@ pub fn layout_probe() -> [u8; 32] {
         motion: vec![Vec3::ZERO, Vec3::X],
     };
     let trees = LightTrees::build(&lights, 7, 2);
+    let scene = probe_scene(&lights);
     let bytes = postcard::to_allocvec(&PayloadRef {
+        scene: &scene,
+        written: AsWritten {
+            film: scene.film,
+            seed: 5,
+        },
         lights: &lights,
         origins: &Origins::default(),
         indirect: &IndirectStats::default(),
@@ -373,6 +463,74 @@ pub fn layout_probe() -> [u8; 32] {
     Sha256::digest(&bytes).into()
 }
 
+/// A scene with one of every part ([`layout_probe`]'s): one moving triangle with a textured
+/// Ward material, `lights`, an environment, a sky and sun, indirect light and a medium.
+fn probe_scene(lights: &LightSet) -> Scene {
+    let map = |v: f32| EnvironmentLight {
+        map: Environment::new(LatLong::new(2, 1, vec![Vec3::splat(v); 2]), 0.5, 30.0),
+        lights: 3,
+    };
+    Scene {
+        path: "probe.toml".into(),
+        film: Film {
+            width: 4,
+            height: 3,
+            spp: 2,
+        },
+        view: View {
+            position: Vec3::Z,
+            look_at: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_deg: 40.0,
+            lens: Lens {
+                aperture_radius: 0.1,
+                focus_distance: 2.0,
+            },
+            shutter: [0.0, 1.0],
+        },
+        geometry: Geometry {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            uvs: vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+            triangles: vec![[0, 1, 2]],
+            triangle_materials: vec![0],
+            motion: vec![Vec3::X; 3],
+        },
+        materials: vec![Material {
+            name: "probe".into(),
+            kd: Vec3::splat(0.5),
+            kd_texture: Some(0),
+            lobe: Lobe::Ward {
+                ks: Vec3::splat(0.2),
+                alpha: 0.1,
+            },
+            emission: Vec3::ONE,
+            emission_texture: Some(0),
+        }],
+        textures: vec![Texture::new(1, 2, vec![Vec3::ONE, Vec3::ZERO])],
+        lights: lights.clone(),
+        area_light_samples: 9,
+        seed: 5,
+        settings: Settings::default(),
+        environment: Some(map(1.0)),
+        sky: Some(map(2.0)),
+        sun: Some(lights.directional[0]),
+        indirect: IndirectSettings {
+            vpls: 10,
+            max_bounces: 2,
+            clamp: 0.01,
+        },
+        medium: Some(Medium {
+            sigma_a: Vec3::splat(0.1),
+            sigma_s: Vec3::splat(0.2),
+            bounds: Aabb::point(Vec3::ZERO).union(Aabb::point(Vec3::ONE)),
+            gather_points: 4,
+            placement: Placement::Transmittance,
+        }),
+        warnings: vec!["probe".into()],
+        inputs: vec!["probe.toml".into()],
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -380,6 +538,48 @@ mod tests {
     #[test]
     fn the_layout_probe_is_the_same_every_time() {
         assert_eq!(layout_probe(), layout_probe());
+    }
+
+    #[test]
+    fn a_scene_comes_back_bit_for_bit_and_one_that_does_not_hold_together_is_refused() {
+        let lights = LightSet {
+            directional: vec![DirectionalLight {
+                direction: Vec3::Y,
+                intensity: Vec3::ONE,
+            }],
+            ..LightSet::default()
+        };
+        let scene = probe_scene(&lights);
+        let bytes = postcard::to_allocvec(&scene).unwrap();
+        let back: Scene = postcard::from_bytes(&bytes).unwrap();
+        assert_eq!(postcard::to_allocvec(&back).unwrap(), bytes);
+        assert_eq!(check_scene(&back), Ok(()));
+
+        let broken = |f: &dyn Fn(&mut Scene)| {
+            let mut s = probe_scene(&lights);
+            f(&mut s);
+            check_scene(&s).unwrap_err()
+        };
+        let vertex = broken(&|s| s.geometry.triangles[0][2] = 3);
+        assert_eq!(vertex, "triangle 0 has a vertex out of range");
+        let material = broken(&|s| s.geometry.triangle_materials[0] = 1);
+        assert_eq!(material, "triangle 0 has a material out of range");
+        let texture = broken(&|s| s.materials[0].emission_texture = Some(1));
+        assert_eq!(texture, "material 'probe' has a texture out of range");
+        assert!(broken(&|s| s.geometry.uvs.truncate(2)).contains("uvs"));
+        assert!(broken(&|s| s.geometry.motion.truncate(2)).contains("motions"));
+        assert!(broken(&|s| s.geometry.triangle_materials.clear()).contains("materials"));
+
+        // Textures and maps whose texels do not fill them are refused as they are decoded.
+        let short = postcard::to_allocvec(&(2usize, 2usize, vec![Vec3::ONE; 3])).unwrap();
+        assert!(postcard::from_bytes::<Texture>(&short).is_err());
+        assert!(postcard::from_bytes::<LatLong>(&short).is_err());
+        let full = postcard::to_allocvec(&(2usize, 2usize, vec![Vec3::ONE; 4])).unwrap();
+        assert_eq!(
+            postcard::from_bytes::<Texture>(&full).unwrap().size(),
+            (2, 2)
+        );
+        assert_eq!(postcard::from_bytes::<LatLong>(&full).unwrap().width(), 2);
     }
 
     #[test]

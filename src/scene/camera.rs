@@ -28,7 +28,7 @@ pub struct Camera {
 /// the lens, so that a point at depth d off that plane is spread over a disk of radius
 /// `aperture_radius * |d - focus_distance| / focus_distance` (world units, measured in the
 /// plane at depth d).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Lens {
     /// Radius of the aperture, world units; 0 is a pinhole.
     pub aperture_radius: f32,

@@ -28,7 +28,7 @@ use glam::{Mat3, Vec3};
 use super::latlong::LatLong;
 
 /// An environment placed in the scene: a map, a radiance scale and a rotation about +Y.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Environment {
     map: LatLong,
     /// Unitless multiplier of the map's radiance.

@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -34,9 +34,14 @@ pub struct Fingerprint {
 impl Fingerprint {
     /// Hashes the files `scene` was read from (read again: they are hashed as they are now).
     pub fn of(scene: &Scene) -> Result<Fingerprint> {
-        let dir = scene.path.parent().unwrap_or(Path::new(""));
-        let files = scene
-            .inputs
+        Fingerprint::of_files(&scene.path, &scene.inputs)
+    }
+
+    /// Hashes `files` (the scene file at `scene_path` first), each named relative to the
+    /// scene file's folder.
+    pub fn of_files(scene_path: &Path, files: &[PathBuf]) -> Result<Fingerprint> {
+        let dir = scene_path.parent().unwrap_or(Path::new(""));
+        let files = files
             .iter()
             .map(|path| {
                 let (bytes, sha256) = hash_file(path)?;
@@ -49,6 +54,19 @@ impl Fingerprint {
             })
             .collect::<Result<_>>()?;
         Ok(Fingerprint { files })
+    }
+
+    /// Where this fingerprint's files are for a scene file at `scene_path`: that file in
+    /// place of the one it was made from, then each other file at its name under
+    /// `scene_path`'s folder. Hashing them ([`of_files`](Self::of_files)) and comparing
+    /// ([`difference`](Self::difference)) tells whether what was made from the files (a
+    /// prepared scene) still stands for the scene as it is now: loading is deterministic, so
+    /// the same files read give the same scene and read the same files.
+    pub fn paths(&self, scene_path: &Path) -> Vec<PathBuf> {
+        let dir = scene_path.parent().unwrap_or(Path::new(""));
+        std::iter::once(scene_path.to_path_buf())
+            .chain(self.files.iter().skip(1).map(|f| dir.join(&f.name)))
+            .collect()
     }
 
     /// One SHA-256 over every file's name, size and hash: the scene's identity, as tiles

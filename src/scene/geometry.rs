@@ -5,7 +5,7 @@ use glam::{Vec2, Vec3};
 use crate::math::Aabb;
 
 /// The scene's triangles.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Geometry {
     /// Vertex positions.
     pub positions: Vec<Vec3>,

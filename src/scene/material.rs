@@ -6,7 +6,7 @@ use std::f32::consts::PI;
 use glam::Vec3;
 
 /// The glossy part of a material, on top of its diffuse part.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Lobe {
     /// Diffuse only.
     None,
@@ -29,7 +29,7 @@ pub enum Lobe {
 }
 
 /// A surface material.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Material {
     /// Name, as in the MTL file or the scene file.
     pub name: String,

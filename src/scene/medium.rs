@@ -25,7 +25,7 @@ pub static VOLUME_MATERIAL: Material = Material {
 };
 
 /// A homogeneous medium filling an axis-aligned box.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Medium {
     /// Absorption coefficient, per scene unit, per channel.
     pub sigma_a: Vec3,
@@ -42,7 +42,7 @@ pub struct Medium {
 /// Where along an eye ray's path through the medium its scattering points go: one per
 /// stratum of distance, or of the transmittance from the eye (denser where more of the
 /// scattered light reaches the eye).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Placement {
     /// Strata of equal length.

@@ -19,6 +19,7 @@ mod texture;
 use std::path::PathBuf;
 
 use glam::Vec3;
+use serde::{Deserialize, Serialize};
 
 pub use camera::{Camera, Lens};
 pub use environment::Environment;
@@ -45,7 +46,7 @@ use crate::limits::{
 };
 
 /// The image to render.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Film {
     /// Pixels across.
     pub width: u32,
@@ -56,7 +57,7 @@ pub struct Film {
 }
 
 /// Where the camera is, independent of the image size.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct View {
     /// Eye position.
     pub position: Vec3,
@@ -82,7 +83,7 @@ impl View {
 
 /// A loaded scene: everything a render needs but the lights converted from area lights and
 /// the ray-tracing acceleration structure.
-#[derive(Debug)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct Scene {
     /// The scene file.
     pub path: PathBuf,
@@ -125,7 +126,7 @@ pub struct Scene {
 }
 
 /// A radiance map around the scene and the number of directional lights it becomes.
-#[derive(Debug)]
+#[derive(Debug, Serialize, Deserialize)]
 pub struct EnvironmentLight {
     /// The map, placed.
     pub map: Environment,

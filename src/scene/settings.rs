@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
@@ -30,7 +30,7 @@ impl Default for CutSettings {
 
 /// The integrators: the exact reference, Lightcuts, multidimensional lightcuts, and the
 /// methods they are compared against.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Method {
     /// Exact: every light, one shadow ray each.
     #[default]
@@ -135,7 +135,7 @@ impl Method {
 }
 
 /// Where a setting's value came from, so that a bad value is reported where it was written.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Origin {
     /// The built-in default.
     Default,
@@ -153,7 +153,7 @@ pub enum Origin {
 }
 
 /// A value as given, with where it came from.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Given<T> {
     /// The value.
     pub value: T,
@@ -183,7 +183,7 @@ impl<T> Given<T> {
 
 /// The integrator settings as given: `[render] method`, `threshold`, `max_cut`, `samples` and
 /// `ward_fraction`, each overridden by its flag. [`Settings::resolve`] checks them.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
     /// The integrator.
     pub method: Method,
@@ -420,7 +420,7 @@ fn check<T: std::fmt::Display, U>(
 }
 
 /// `[indirect]`: how many VPLs, how deep, how clamped.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IndirectSettings {
     /// VPLs to create (a few more come back: the last path keeps all of its own); 0: none.
     pub vpls: u32,

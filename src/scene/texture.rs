@@ -7,12 +7,41 @@ use glam::{Vec2, Vec3};
 use crate::error::{Error, Result};
 
 /// An RGB texture in linear units.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "StoredTexture")]
 pub struct Texture {
     width: usize,
     height: usize,
     /// Row-major, first row at the top of the image.
     texels: Vec<Vec3>,
+}
+
+/// A texture as a prepared scene stores it: [`Texture`]'s fields, checked when decoded.
+#[derive(serde::Deserialize)]
+struct StoredTexture {
+    width: usize,
+    height: usize,
+    texels: Vec<Vec3>,
+}
+
+impl TryFrom<StoredTexture> for Texture {
+    type Error = String;
+
+    fn try_from(t: StoredTexture) -> std::result::Result<Texture, String> {
+        if t.width == 0 || t.height == 0 || t.width.checked_mul(t.height) != Some(t.texels.len()) {
+            return Err(format!(
+                "a {} x {} texture of {} texels",
+                t.width,
+                t.height,
+                t.texels.len()
+            ));
+        }
+        Ok(Texture {
+            width: t.width,
+            height: t.height,
+            texels: t.texels,
+        })
+    }
 }
 
 impl Texture {
