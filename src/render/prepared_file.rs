@@ -42,7 +42,9 @@ use super::pilot::Pilot;
 use crate::error::{Error, Result};
 use crate::lights::{DirectionalLight, IndirectStats, LightSet, OmniLight, OrientedLight, Origins};
 use crate::lighttree::{LightTree, LightTrees, MAX_REPRESENTATIVE_SETS};
-use crate::limits::{exceeds_available_memory, format_bytes};
+use crate::limits::{
+    MAX_COORDINATE, MAX_MEDIUM_GATHER_POINTS, exceeds_available_memory, format_bytes,
+};
 use crate::math::Aabb;
 use crate::scene::{
     Environment, EnvironmentLight, Film, Fingerprint, Geometry, IndirectSettings, LatLong, Lens,
@@ -330,7 +332,9 @@ fn decode_header<'b>(
 
 /// Checks what the renderers index by in a decoded scene (textures and maps check their
 /// own sizes as they are decoded): vertices, uvs and motions of one count, triangles'
-/// vertices and materials among them, materials' textures among the textures.
+/// vertices and materials among them, materials' textures among the textures; and what
+/// loading limits that would otherwise pass unseen: finite vertices within
+/// [`MAX_COORDINATE`], the medium's gather points per eye ray.
 fn check_scene(scene: &Scene) -> Result<(), String> {
     let g = &scene.geometry;
     let n = g.positions.len();
@@ -346,6 +350,22 @@ fn check_scene(scene: &Scene) -> Result<(), String> {
             "{} triangles with {} materials",
             g.triangles.len(),
             g.triangle_materials.len()
+        ));
+    }
+    // Loading refuses these; Embree and the bounds would take them in silently.
+    let placed = |v: &Vec3| v.is_finite() && v.abs().max_element() <= MAX_COORDINATE;
+    if let Some(v) = g.positions.iter().chain(&g.motion).position(|v| !placed(v)) {
+        return Err(format!(
+            "vertex {} is not finite or beyond {MAX_COORDINATE:e}",
+            v % n.max(1)
+        ));
+    }
+    if let Some(m) = scene.medium
+        && !(1..=MAX_MEDIUM_GATHER_POINTS).contains(&m.gather_points)
+    {
+        return Err(format!(
+            "{} gather points per eye ray in the medium",
+            m.gather_points
         ));
     }
     if let Some(t) = g
@@ -567,6 +587,12 @@ mod tests {
         let texture = broken(&|s| s.materials[0].emission_texture = Some(1));
         assert_eq!(texture, "material 'probe' has a texture out of range");
         assert!(broken(&|s| s.geometry.uvs.truncate(2)).contains("uvs"));
+        let far = broken(&|s| s.geometry.motion[1] = Vec3::new(0.0, f32::NAN, 0.0));
+        assert_eq!(far, "vertex 1 is not finite or beyond 1e15");
+        let far = broken(&|s| s.geometry.positions[2].x = 2e15);
+        assert_eq!(far, "vertex 2 is not finite or beyond 1e15");
+        let points = broken(&|s| s.medium.as_mut().unwrap().gather_points = 0);
+        assert_eq!(points, "0 gather points per eye ray in the medium");
         assert!(broken(&|s| s.geometry.motion.truncate(2)).contains("motions"));
         assert!(broken(&|s| s.geometry.triangle_materials.clear()).contains("materials"));
 
