@@ -7,13 +7,14 @@ use std::path::Path;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+use super::texels::Texels;
 use crate::color::luminance;
 use crate::error::{Error, Result};
 
 /// A lat-long radiance map (linear RGB, W/(m^2 sr) per channel), in the conventions of the
 /// module doc.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(try_from = "StoredLatLong")]
+#[serde(try_from = "Texels")]
 pub struct LatLong {
     pub(crate) width: usize,
     pub(crate) height: usize,
@@ -29,30 +30,15 @@ fn row_solid_angle(width: usize, height: usize, row: usize) -> f64 {
     TAU / width as f64 * 2.0 * (PI * (row as f64 + 0.5) / h).sin() * (PI / (2.0 * h)).sin()
 }
 
-/// A map as a prepared scene stores it: [`LatLong`]'s fields, checked when decoded.
-#[derive(serde::Deserialize)]
-struct StoredLatLong {
-    width: usize,
-    height: usize,
-    texels: Vec<Vec3>,
-}
-
-impl TryFrom<StoredLatLong> for LatLong {
+impl TryFrom<Texels> for LatLong {
     type Error = String;
 
-    fn try_from(m: StoredLatLong) -> std::result::Result<LatLong, String> {
-        if m.width == 0 || m.height == 0 || m.width.checked_mul(m.height) != Some(m.texels.len()) {
-            return Err(format!(
-                "a {} x {} lat-long map of {} texels",
-                m.width,
-                m.height,
-                m.texels.len()
-            ));
-        }
+    fn try_from(t: Texels) -> std::result::Result<LatLong, String> {
+        let t = t.checked("lat-long map")?;
         Ok(LatLong {
-            width: m.width,
-            height: m.height,
-            texels: m.texels,
+            width: t.width,
+            height: t.height,
+            texels: t.texels,
         })
     }
 }

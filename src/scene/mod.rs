@@ -14,6 +14,7 @@ mod medium;
 mod obj;
 mod settings;
 mod sky;
+mod texels;
 mod texture;
 
 use std::path::PathBuf;

@@ -4,11 +4,12 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3};
 
+use super::texels::Texels;
 use crate::error::{Error, Result};
 
 /// An RGB texture in linear units.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-#[serde(try_from = "StoredTexture")]
+#[serde(try_from = "Texels")]
 pub struct Texture {
     width: usize,
     height: usize,
@@ -16,26 +17,11 @@ pub struct Texture {
     texels: Vec<Vec3>,
 }
 
-/// A texture as a prepared scene stores it: [`Texture`]'s fields, checked when decoded.
-#[derive(serde::Deserialize)]
-struct StoredTexture {
-    width: usize,
-    height: usize,
-    texels: Vec<Vec3>,
-}
-
-impl TryFrom<StoredTexture> for Texture {
+impl TryFrom<Texels> for Texture {
     type Error = String;
 
-    fn try_from(t: StoredTexture) -> std::result::Result<Texture, String> {
-        if t.width == 0 || t.height == 0 || t.width.checked_mul(t.height) != Some(t.texels.len()) {
-            return Err(format!(
-                "a {} x {} texture of {} texels",
-                t.width,
-                t.height,
-                t.texels.len()
-            ));
-        }
+    fn try_from(t: Texels) -> std::result::Result<Texture, String> {
+        let t = t.checked("texture")?;
         Ok(Texture {
             width: t.width,
             height: t.height,
