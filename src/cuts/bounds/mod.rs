@@ -151,6 +151,12 @@ const NARROW_CONE: f32 = 1e-3;
 /// [`ConeFrame::cos_bound`] of four cones over four boxes at once, one per lane of a SIMD
 /// vector, by the same operations in the same order (so with the same bits): the cut bounds
 /// both children of a cluster together, each with its emitters' cone and the point's normal.
+/// Always inlined into its one caller (`PointReceiver::bound_pair`): called once per
+/// refinement, its arguments (four cones, three arrays of four vectors) then stay in registers
+/// instead of going through memory; when the compiler had stopped inlining it, the
+/// `scaling` benchmark's renders at 20,000 lights were 2 to 3% slower (docs/benchmarks.md,
+/// "Shadow-ray batches").
+#[inline(always)]
 pub fn cos_bounds4(
     cones: [&ConeFrame; 4],
     mid: [Vec3A; 4],
