@@ -8,8 +8,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::{Dir, lightcuts, stderr};
-use lightcuts::image::{Image, RenderTag, Tile, merge_tiles, read_exr};
-use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render};
+use lightcuts::image::{Image, RenderTag, Tile, Tiling, merge_tiles, read_exr};
+use lightcuts::render::{Pixels, Prepared, RenderOptions, Selection, render, tile_block};
 use lightcuts::scene::{Method, MethodSettings, Scene};
 
 const METHODS: [Method; 9] = [
@@ -137,7 +137,7 @@ fn every_part_of_a_scene_comes_back_from_its_prepared_file() {
     let p = prep.to_str().unwrap();
     for scene in &scenes {
         let s = scene.to_str().unwrap();
-        ok(&[&["prepare", s, "-o", p, "--quiet"], &SIZE[..]].concat());
+        ok(&["prepare", s, "-o", p, "--quiet"]);
         ok(&[
             &["render", s, "-o", fresh.to_str().unwrap(), "--quiet"],
             &SIZE[..],
@@ -154,15 +154,11 @@ fn every_part_of_a_scene_comes_back_from_its_prepared_file() {
         assert_eq!(bytes(&fresh), bytes(&read), "{s}: the same file");
     }
 
-    // The scene file's own film and seed come back, not those `prepare` was told: the file
-    // was prepared at 24 x 16 with seed 7; a render of it asks for the scene's seed 1 and is
-    // refused, and one with --seed 7 renders the scene file's 32 x 24.
+    // The scene file's own seed comes back, not the one `prepare` was told: the file was
+    // prepared with seed 7; a render of it asks for the scene's seed 1 and is refused, and
+    // one with --seed 7 renders the scene file's 32 x 24.
     let t = textured.to_str().unwrap();
-    ok(&[
-        &["prepare", t, "-o", p, "--quiet", "--seed", "7"],
-        &SIZE[..],
-    ]
-    .concat());
+    ok(&["prepare", t, "-o", p, "--quiet", "--seed", "7"]);
     let r = read.to_str().unwrap();
     let err = refused(&["render", t, "-o", r, "--prepared", p]);
     assert!(err.contains("seed 7") && err.contains("seed 1"), "{err}");
@@ -271,37 +267,46 @@ fn pixels(prepared: &Prepared, method: Method, selection: Selection) -> Image {
     }
 }
 
-/// Every method's whole frame against its tiles merged, at 1 to 16 tiles.
-fn tiles_merge_bit_exactly(mut scene: Scene, name: &str) {
-    // Few lights and a tiny frame: every method and 136 tiles each stay quick.
-    scene.film.width = 10;
-    scene.film.height = 16;
-    scene.film.spp = 2;
-    scene.area_light_samples = scene.area_light_samples.min(300);
-    scene.indirect.vpls = scene.indirect.vpls.min(300);
-    let prepared = Prepared::new(scene, 2).unwrap();
+/// Every method's whole frame against its tiles merged, at 1 to 16 tiles: 16 rows for the
+/// methods that render pixel by pixel, 16 of their blocks for those that share work over
+/// image regions (whose tiles are whole regions).
+fn tiles_merge_bit_exactly(load: impl Fn() -> Scene, name: &str) {
+    // Few lights and a narrow frame: every method and 136 tiles each stay quick.
+    let scene = |height: u32| {
+        let mut scene = load();
+        scene.film.width = 10;
+        scene.film.height = height;
+        scene.film.spp = 2;
+        scene.area_light_samples = scene.area_light_samples.min(300);
+        scene.indirect.vpls = scene.indirect.vpls.min(300);
+        scene
+    };
     let tag = RenderTag::new("scene".into(), "settings".into(), None);
+    let mut prepared: Option<Prepared> = None;
     for method in METHODS {
-        let whole = pixels(&prepared, method, Selection::Full);
+        let block = tile_block(&MethodSettings::defaults(method));
+        let height = 16 * block;
+        if prepared
+            .as_ref()
+            .is_none_or(|p| p.scene.film.height != height)
+        {
+            prepared = Some(Prepared::new(scene(height), 2).unwrap());
+        }
+        let prepared = prepared.as_ref().expect("made above");
+        let whole = pixels(prepared, method, Selection::Full);
         assert!(
             whole.pixels.iter().any(|p| p.iter().any(|&c| c > 0.0)),
             "{name}, {method:?}: something is lit"
         );
         for count in 1..=16 {
+            let tiling = Tiling::new(count, block, height).unwrap();
             let tiles: Vec<(PathBuf, Image, RenderTag)> = (1..=count)
                 .rev()
                 .map(|index| {
                     let tile = Tile { index, count };
-                    let (y0, y1) = tile.rows(16).unwrap();
-                    let crop = Selection::Crop {
-                        x0: 0,
-                        y0,
-                        x1: 10,
-                        y1,
-                    };
-                    let image = pixels(&prepared, method, crop);
+                    let image = pixels(prepared, method, Selection::Tile { tiling, tile });
                     let tag = RenderTag {
-                        tile: Some(tile),
+                        tile: Some((tile, block)),
                         ..tag.clone()
                     };
                     (PathBuf::from(format!("{index}.exr")), image, tag)
@@ -324,7 +329,7 @@ fn tiles_of_the_bundled_scenes_merge_bit_exactly_for_every_method() {
         "scenes/cornell-box/indirect.toml",
         "scenes/depth-of-field/scene.toml",
     ] {
-        tiles_merge_bit_exactly(Scene::load(&repository(path)).unwrap(), path);
+        tiles_merge_bit_exactly(|| Scene::load(&repository(path)).unwrap(), path);
     }
 }
 
@@ -333,8 +338,8 @@ fn tiles_of_the_generated_scenes_merge_bit_exactly_for_every_method() {
     for name in ["kitchen", "tableau", "grand-central"] {
         let dir = Dir::new();
         lightcuts::generate::generate(name, &dir.path(name), 0.002).unwrap();
-        let scene = Scene::load(&dir.path(name).join("scene.toml")).unwrap();
-        tiles_merge_bit_exactly(scene, name);
+        let path = dir.path(name).join("scene.toml");
+        tiles_merge_bit_exactly(|| Scene::load(&path).unwrap(), name);
     }
 }
 
@@ -376,14 +381,20 @@ fn the_command_line_merges_tiles_into_the_whole_render_and_refuses_incomplete_or
         .map(|i| dir.path(&format!("tile-{i}.exr")))
         .collect();
     for (i, t) in tiles.iter().enumerate() {
-        render_tile(s, p, t, &format!("{}/5", i + 1), &["--quiet"]);
+        // The cut-size picture too: over the tile's window, as its image is.
+        let aov = format!("cut-size={}", dir.path(&format!("cut-{i}.png")).display());
+        render_tile(
+            s,
+            p,
+            t,
+            &format!("{}/5", i + 1),
+            &["--quiet", "--aov", &aov],
+        );
+        // Rows i, i + 5, i + 10 (and 15 for the first): the window from the first to the
+        // last, the other tiles' rows in it zero.
         let image = read_exr(t).unwrap();
-        let (y0, y1) = Tile {
-            index: i as u32 + 1,
-            count: 5,
-        }
-        .rows(16)
-        .unwrap();
+        assert!(dir.path(&format!("cut-{i}.png")).exists());
+        let last = i + (15 - i) / 5 * 5;
         assert_eq!(
             (
                 image.x0,
@@ -392,9 +403,14 @@ fn the_command_line_merges_tiles_into_the_whole_render_and_refuses_incomplete_or
                 image.height,
                 image.frame_height
             ),
-            (0, y0 as usize, 24, (y1 - y0) as usize, 16),
-            "tile {i}'s data window is its band"
+            (0, i, 24, last + 1 - i, 16),
+            "tile {i}'s data window spans its rows"
         );
+        for y in 0..image.height {
+            let row = &image.pixels[y * 24..(y + 1) * 24];
+            let lit = row.iter().any(|p| p.iter().any(|&c| c > 0.0));
+            assert_eq!(lit, y % 5 == 0, "tile {i}, row {}", i + y);
+        }
     }
     let names: Vec<&str> = tiles.iter().map(|t| t.to_str().unwrap()).collect();
     let merged = dir.path("merged.exr");
@@ -415,15 +431,15 @@ fn the_command_line_merges_tiles_into_the_whole_render_and_refuses_incomplete_or
         .concat(),
     );
     assert!(
-        err.contains("1 of 5 tiles missing") && err.contains("3/5 (rows 6 to 8)"),
+        err.contains("incomplete: 1 of 5 tiles missing: 3/5"),
         "{err}"
     );
-    // A band rendered twice under two names: the second named with the first.
+    // A tile rendered twice under two names: the second named with the first.
     let copy = dir.path("copy.exr");
     std::fs::copy(&tiles[1], &copy).unwrap();
     let err = refused(&[&["merge", "-o", m][..], &names, &[copy.to_str().unwrap()]].concat());
     assert!(
-        err.contains("copy.exr: overlaps") && err.contains("tile-2.exr"),
+        err.contains("copy.exr: overlaps") && err.contains("tile-2.exr: both are tile 2/5"),
         "{err}"
     );
     // A tile of other settings, of another frame size, of another tiling.
@@ -500,51 +516,46 @@ fn the_command_line_merges_tiles_into_the_whole_render_and_refuses_incomplete_or
 }
 
 #[test]
-fn a_prepared_scene_cuts_its_tiles_at_equal_work_and_they_merge_into_the_whole() {
-    // The indirect Cornell box at 48 x 32, the frame `prepare` times its pilot at (a render
-    // of another size gets even bands, as the other tests' 24 x 16 do).
+fn tiles_of_a_region_method_hold_whole_regions_and_merge_into_the_whole() {
+    // Reconstruction cuts share image samples over blocks of `spacing` rows (4 here): a tile
+    // is every third block of 4 rows, so that no block's samples are made by two tiles.
     let dir = Dir::new();
     let scene = cornell_copy(&dir);
     let s = scene.to_str().unwrap();
     let p = dir.path("cb.prep");
     let p = p.to_str().unwrap();
-    let size = ["--width", "48", "--height", "32"];
-    let said = ok(&[&["prepare", s, "-o", p][..], &size].concat());
-    assert!(said.contains("pilot of each row's work"), "{said}");
+    let method = ["--method", "reconstruction", "--spacing", "4", "--quiet"];
+    ok(&["prepare", s, "-o", p, "--quiet"]);
     let whole = dir.path("whole.exr");
     ok(&[
-        &["render", s, "-o", whole.to_str().unwrap(), "--quiet"][..],
-        &size,
+        &["render", s, "-o", whole.to_str().unwrap()][..],
+        &SIZE,
+        &method,
     ]
     .concat());
     let mut names = Vec::new();
-    let mut next = 0;
-    for i in 1..=6 {
+    for i in 1..=3 {
         let out = dir.path(&format!("tile-{i}.exr"));
-        let o = out.to_str().unwrap();
-        let tile = format!("{i}/6");
-        let args = [
-            "render",
-            s,
-            "-o",
-            o,
-            "--prepared",
-            p,
-            "--tile",
-            &tile,
-            "--quiet",
-        ];
-        ok(&[&args[..], &size].concat());
+        render_tile(s, p, &out, &format!("{i}/3"), &method);
         let (image, entries) = lightcuts::image::read_exr_tagged(&out).unwrap();
         let tag = RenderTag::parse(&entries.expect("a record")).unwrap();
-        let bands = tag.bands(32).expect("a tile").unwrap();
-        let (y0, y1) = bands.rows(Tile { index: i, count: 6 });
+        assert_eq!(tag.tile, Some((Tile { index: i, count: 3 }, 4)));
+        // Block i - 1 of the four (rows 4 (i - 1) to 4 i - 1), and for the first block 3
+        // too: its window is the whole frame.
+        let (y0, y1) = Tiling::new(3, 4, 16)
+            .unwrap()
+            .window(Tile { index: i, count: 3 });
+        assert_eq!(
+            (y0, y1),
+            if i == 1 {
+                (0, 16)
+            } else {
+                (4 * (i - 1), 4 * i)
+            }
+        );
         assert_eq!((image.y0, image.height), (y0 as usize, (y1 - y0) as usize));
-        assert_eq!(y0, next, "tiles follow each other");
-        next = y1;
         names.push(out);
     }
-    assert_eq!(next, 32);
     let merged = dir.path("merged.exr");
     let names: Vec<&str> = names.iter().map(|n| n.to_str().unwrap()).collect();
     ok(&[&["merge", "-o", merged.to_str().unwrap()][..], &names].concat());
@@ -552,6 +563,19 @@ fn a_prepared_scene_cuts_its_tiles_at_equal_work_and_they_merge_into_the_whole()
         bytes(&merged),
         bytes(&whole),
         "the same file as the whole render"
+    );
+    // Five blocks of 4 rows would be more than the frame has.
+    let err = refused(
+        &[
+            &["render", s, "-o", names[0], "--tile", "1/5"][..],
+            &SIZE,
+            &method,
+        ]
+        .concat(),
+    );
+    assert!(
+        err.contains("4 blocks of 4 rows") && err.contains("at most 4 tiles"),
+        "{err}"
     );
 }
 

@@ -10,10 +10,10 @@
 #                           [RENDER FLAGS...] [-- SBATCH OPTIONS...]
 #
 # RENDER FLAGS go to every tile's `lightcuts render` (--method, --width, --spp, --threshold...;
-# --spp, --seed, --width and --height go to `prepare` too: its pilot times the frame the tiles
-# render, to cut their bands at equal work). SBATCH OPTIONS go to all three sbatch calls
-# (--partition, --account, --time, --mem...). --cpus C (default 1) is each job's
-# --cpus-per-task, which the jobs pass to lightcuts as --threads.
+# --spp and --seed go to `prepare` too: the lights and the trees depend on them). SBATCH
+# OPTIONS go to all three sbatch calls (--partition, --account, --time, --mem...). --cpus C
+# (default 1) is each job's --cpus-per-task, which the jobs pass to lightcuts as --threads.
+# Each tile renders every N-th row, so that the tiles cost about the same.
 set -euo pipefail
 
 usage() {
@@ -37,7 +37,7 @@ while [ $# -gt 0 ]; do
     --cpus) cpus=${2:?--cpus needs a number}; shift 2 ;;
     --lightcuts) bin=${2:?--lightcuts needs a path}; shift 2 ;;
     --) shift; sbatch_flags=("$@"); break ;;
-    --spp | --seed | --width | --height)
+    --spp | --seed)
       prepare_flags+=("$1" "${2:?$1 needs a value}")
       render_flags+=("$1" "$2")
       shift 2 ;;

@@ -10,12 +10,12 @@ use super::values::{finite_f32, whole};
 use crate::embree::Tracing;
 use crate::error::{Error, Result};
 use crate::image::{
-    Bands, Marks, RenderTag, Scale, Tile, check_writable, read_exr_tagged, write_exr_tagged,
+    Marks, RenderTag, Scale, Tile, Tiling, check_writable, read_exr_tagged, write_exr_tagged,
     write_false_color_marked, write_png, write_sparse,
 };
 use crate::render::{
     IndirectReport, Pixels, Prepared, PreparedFile, RenderOptions, RenderOutput, RenderStats,
-    Seconds, Selection, render_observed,
+    Seconds, Selection, render_observed, tile_block,
 };
 use crate::scene::{Fingerprint, Method, MethodSettings, Scene, Settings};
 
@@ -53,9 +53,10 @@ pub struct RenderArgs {
     /// Render only the region x0 <= x < x1, y0 <= y < y1 (an EXR data window of the frame).
     #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop)]
     pub crop: Option<[u32; 4]>,
-    /// Render only tile I of N (1 <= I <= N): the I-th of N bands of whole rows, top first
-    /// (cut at equal work by the pilot of the `--prepared` file, else even), written as an
-    /// EXR whose data window is the band; `lightcuts merge` joins them.
+    /// Render only tile I of N (1 <= I <= N): every N-th row from row I - 1 (every N-th
+    /// block of rows for the methods that share work over image regions: their regions'
+    /// height), written as an EXR whose data window spans its rows, the others zero;
+    /// `lightcuts merge` joins them.
     #[arg(long, value_name = "I/N", conflicts_with_all = ["crop", "pixels"])]
     pub tile: Option<Tile>,
     /// Read the lights and light trees from this file (made by `lightcuts prepare` from the
@@ -185,39 +186,24 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None if out_ext == "exr" => Some(Fingerprint::of(&scene)?),
         None => None,
     };
-    // A tile and its bands: at equal work where the prepared scene has a pilot of this frame.
-    let (w, h) = (scene.film.width, scene.film.height);
-    let tile = args.tile.map(|tile| {
-        let pilot = prepared_file
-            .as_ref()
-            .and_then(|(_, f)| f.header().pilot.as_ref());
-        Ok((
-            tile,
-            match pilot {
-                Some(p) if (p.width, p.height) == (w, h) && p.rows.len() == h as usize => {
-                    Bands::by_work(tile.count, &p.rows)?
-                }
-                _ => Bands::even(tile.count, h)?,
-            },
-        ))
-    });
-    let tile = tile.transpose()?;
-    let selection = selection(args, &scene, tile.as_ref());
+    // A tile: its rows dealt in blocks that hold whole regions of the method's shared work.
+    let block = tile_block(&integrator);
+    let tile = args
+        .tile
+        .map(|tile| Tiling::new(tile.count, block, scene.film.height).map(|t| (t, tile)))
+        .transpose()?;
+    let selection = selection(args, tile);
     // Validate the selection before the (possibly long) light conversion.
     let pixel_count = selection
         .pixels(scene.film.width, scene.film.height, seed)?
         .len();
 
     let tag = fingerprint.as_ref().map(|f| {
-        let tag = RenderTag::new(
+        RenderTag::new(
             f.hex(),
             settings_words(&integrator, seed, scene.film.spp),
-            args.tile,
-        );
-        match &tile {
-            Some((_, bands)) => tag.with_bands(bands),
-            None => tag,
-        }
+            args.tile.map(|t| (t, block)),
+        )
     });
     if args.skip_existing
         && let Some(tag) = &tag
@@ -257,7 +243,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     progress.finish();
     prepared.rays.check_queries()?;
 
-    write_outputs(args, &out_ext, tag.as_ref(), &output)?;
+    write_outputs(args, &out_ext, tag.as_ref(), tile, &output)?;
 
     let stats = stats(&prepared, &output, &settings, &options, load_seconds, start);
     if let Some(path) = &args.stats {
@@ -338,31 +324,25 @@ fn settings(scene: &Scene, args: &RenderArgs) -> Result<(Settings, MethodSetting
     Ok((settings, integrator))
 }
 
-/// The pixels `--pixels`, `--crop` or `tile` (`--tile`, of its bands) select (the whole
+/// The pixels `--pixels`, `--crop` or `tile` (`--tile`, of its tiling) select (the whole
 /// frame without them).
-fn selection(args: &RenderArgs, scene: &Scene, tile: Option<&(Tile, Bands)>) -> Selection {
+fn selection(args: &RenderArgs, tile: Option<(Tiling, Tile)>) -> Selection {
     match (args.pixels, args.crop, tile) {
         (Some(n), _, _) => Selection::Subset(n),
         (None, Some([x0, y0, x1, y1]), _) => Selection::Crop { x0, y0, x1, y1 },
-        (None, None, Some((tile, bands))) => {
-            let (y0, y1) = bands.rows(*tile);
-            Selection::Crop {
-                x0: 0,
-                y0,
-                x1: scene.film.width,
-                y1,
-            }
-        }
+        (None, None, Some((tiling, tile))) => Selection::Tile { tiling, tile },
         (None, None, None) => Selection::Full,
     }
 }
 
 /// Writes the rendered pixels (EXR with its tag, PNG, or a sparse file), the `--png` preview
-/// and the `--aov` pictures.
+/// and the `--aov` pictures (of a tile, over its image's window: its rows in place, the
+/// others' 0).
 fn write_outputs(
     args: &RenderArgs,
     out_ext: &str,
     tag: Option<&RenderTag>,
+    tile: Option<(Tiling, Tile)>,
     output: &RenderOutput,
 ) -> Result<()> {
     match &output.pixels {
@@ -383,17 +363,19 @@ fn write_outputs(
     for (aov, path) in &args.aov {
         match (aov, &output.pixels) {
             (Aov::CutSize, Pixels::Image(image)) => {
-                let top = output.cut_sizes.iter().copied().fold(10.0f32, f32::max);
+                let cut_sizes = in_window(&output.cut_sizes, image.width, tile);
+                let at_max_cut = in_window(&output.at_max_cut, image.width, tile);
+                let top = cut_sizes.iter().copied().fold(10.0f32, f32::max);
                 // Pixels whose cut stopped at max_cut are red: there the threshold was not met.
                 let marks = Marks {
-                    pixels: &output.at_max_cut,
+                    pixels: &at_max_cut,
                     label: "at max cut",
                 };
                 write_false_color_marked(
                     path,
                     image.width,
                     image.height,
-                    &output.cut_sizes,
+                    &cut_sizes,
                     Some(marks),
                     Scale::Log { min: 1.0, max: top },
                     "cut size",
@@ -406,6 +388,25 @@ fn write_outputs(
     }
 
     Ok(())
+}
+
+/// Per-pixel values of a render (in the order of its pixels) over its image: for a tile, its
+/// rows at their place in its window and the other tiles' rows the default; else as they are.
+fn in_window<T: Copy + Default>(
+    values: &[T],
+    width: usize,
+    tile: Option<(Tiling, Tile)>,
+) -> Vec<T> {
+    let Some((tiling, tile)) = tile else {
+        return values.to_vec();
+    };
+    let (y0, y1) = tiling.window(tile);
+    let mut window = vec![T::default(); (y1 - y0) as usize * width];
+    for (y, row) in tiling.rows(tile).zip(values.chunks(width)) {
+        let at = (y - y0) as usize * width;
+        window[at..at + width].copy_from_slice(row);
+    }
+    window
 }
 
 /// What the render did, as `--stats` writes it.
@@ -536,6 +537,10 @@ fn complete(path: &Path, tag: &RenderTag, selection: Selection, scene: &Scene) -
             (x1 - x0) as usize,
             (y1 - y0) as usize,
         ),
+        Selection::Tile { tiling, tile } => {
+            let (y0, y1) = tiling.window(tile);
+            (0, y0 as usize, w, (y1 - y0) as usize)
+        }
         _ => (0, 0, w, h),
     };
     if (image.frame_width, image.frame_height) != (w, h)

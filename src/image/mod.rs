@@ -14,7 +14,7 @@ pub use exr_io::{TAG_ATTRIBUTE, read_exr, read_exr_tagged, write_exr, write_exr_
 pub use falsecolor::{MARKED, Marks, Scale, write_false_color, write_false_color_marked};
 pub use png_out::{write_png, write_rgb8};
 pub use sparse::{read_sparse, write_sparse};
-pub use tiles::{Bands, RenderTag, Tile, merge_tiles};
+pub use tiles::{RenderTag, Tile, Tiling, merge_tiles};
 
 use std::path::Path;
 

@@ -1,30 +1,36 @@
 //! Tiles of a frame and their merge: `lightcuts render --tile I/N` renders the I-th of N
-//! bands of whole rows, `lightcuts merge` puts the bands back into one frame.
+//! tiles, `lightcuts merge` puts them back into one frame.
 //!
-//! Tile I of N (1 <= I <= N <= the frame's height) is a band of whole rows of every column,
-//! top first. Without a pilot the bands are as even as whole rows allow, rows
-//! `floor((I - 1) * H / N) <= y < floor(I * H / N)`; with the pilot a prepared scene records
-//! (an estimate of each row's work, [`Bands::by_work`]) they are cut at equal work, and the
-//! tile's record names its bands. Bands rather than blocks: a band is one EXR data window of
-//! whole scanlines, the merge is a concatenation, and any N up to the height works with every
-//! band non-empty.
+//! Tile I of N owns every N-th block of whole rows, starting with block I - 1: rows y with
+//! `floor(y / B) mod N = I - 1` ([`Tiling`]). B is 1 for the methods that render pixel by
+//! pixel, so that tile I is rows I - 1, I - 1 + N, I - 1 + 2N, ...; for the methods that share
+//! work over image regions (swz94, fernandez02, donikian06, reconstruction cuts) B is the
+//! regions' height, so that no region is computed by two tiles. Interleaved rather than one
+//! band each: every tile then takes an even share of every part of the image, and the tiles
+//! cost the same without an estimate of where the work is (on grand-central, bands cut from
+//! one render's measured rows were 1% to 8% off in another render of the same frame;
+//! interleaved single rows 0.6%: docs/benchmarks.md, "Tiles of interleaved rows").
+//!
+//! A tile's EXR has the frame as its display window and as its data window the rows from its
+//! first to its last, at their place in the frame; the rows of other tiles in it are zero
+//! (a few bytes each, compressed). The merge takes each tile's own rows.
 //!
 //! Each render's EXR records what made it in one string-vector attribute ([`TAG_ATTRIBUTE`](super::TAG_ATTRIBUTE)),
 //! its entries `key=value`:
 //!
 //! | key | value |
 //! |---|---|
-//! | `format` | the version of this list, `1` |
+//! | `format` | the version of this list, `3` |
 //! | `program` | `lightcuts` and its version |
 //! | `scene` | SHA-256 of the scene's files ([`Fingerprint::digest`](crate::scene::Fingerprint::digest)), hex |
 //! | `settings` | everything else the pixels depend on: method and its settings, seed, eye rays per pixel |
 //! | `tile` | `I/N`, for a tile only |
-//! | `bands` | for a tile of bands cut at equal work only: the first row of each band and the frame's height, `0,57,...,480` |
+//! | `block` | for a tile only: B, the rows of its blocks |
 //!
-//! The frame size is the display window, the tile's place its data window. Tiles merge only
-//! when all of these agree (but the tile), their data windows are their bands, none overlaps
-//! another and together they cover the frame; the merged frame carries the same record
-//! without `tile`, so that it is the same file, byte for byte, as one whole render's.
+//! Tiles merge only when all of these agree (but the tile), each tile's data window is its
+//! rows', no tile comes twice and all N are there; the merged frame carries the same record
+//! without `tile` and `block`, so that it is the same file, byte for byte, as one whole
+//! render's.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -33,9 +39,10 @@ use std::str::FromStr;
 use super::Image;
 use crate::error::{Error, Result};
 
-/// Version of the record's list of entries (2: `bands`; a record of format 1 reads as one
-/// without them).
-pub const TAG_FORMAT: u32 = 2;
+/// Version of the record's list of entries (2: bands cut at equal work; 3: interleaved
+/// blocks of rows, `block`). Tiles of an older format cut the frame otherwise and are
+/// refused.
+pub const TAG_FORMAT: u32 = 3;
 
 /// The I-th of N tiles (1-based).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,119 +76,72 @@ impl fmt::Display for Tile {
     }
 }
 
-impl Tile {
-    /// The tile's rows `y0..y1` of a frame `height` rows high, or a usage error if the frame
-    /// has fewer rows than tiles.
-    pub fn rows(self, height: u32) -> Result<(u32, u32)> {
-        if self.count > height {
+/// How a frame's rows are dealt to N tiles: blocks of `block` whole rows, block k to tile
+/// `k mod N + 1`, every tile owning at least one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tiling {
+    /// How many tiles.
+    count: u32,
+    /// Rows per block (the last block of the frame may be shorter).
+    block: u32,
+    /// The frame's height.
+    height: u32,
+}
+
+impl Tiling {
+    /// `count` tiles of blocks of `block` rows of a frame `height` rows high, or a usage
+    /// error if the frame has fewer blocks than tiles.
+    pub fn new(count: u32, block: u32, height: u32) -> Result<Tiling> {
+        let block = block.max(1);
+        let blocks = height.div_ceil(block);
+        if count == 0 || count > blocks {
+            let unit = if block == 1 {
+                format!("{height} rows")
+            } else {
+                format!("{blocks} blocks of {block} rows (this method's regions)")
+            };
             return Err(Error::Usage(format!(
-                "--tile {self}: the frame has {height} rows, so at most {height} tiles"
+                "{count} tiles: the frame has {unit}, so at most {blocks} tiles"
             )));
         }
-        let at = |i: u32| (i as u64 * height as u64 / self.count as u64) as u32;
-        Ok((at(self.index - 1), at(self.index)))
-    }
-}
-
-/// How a frame's rows are cut into tiles: bands of whole rows, top first, every one
-/// non-empty.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Bands {
-    /// The first row of each band, then the frame's height: strictly increasing from 0.
-    starts: Vec<u32>,
-}
-
-impl Bands {
-    /// `count` bands as even as whole rows allow ([`Tile::rows`]), or a usage error if the
-    /// frame has fewer rows than that.
-    pub fn even(count: u32, height: u32) -> Result<Bands> {
-        let starts = (0..=count)
-            .map(|i| {
-                let rows = Tile {
-                    index: i.max(1),
-                    count,
-                }
-                .rows(height)?;
-                Ok(if i == 0 { rows.0 } else { rows.1 })
-            })
-            .collect::<Result<Vec<u32>>>()?;
-        Ok(Bands { starts })
+        Ok(Tiling {
+            count,
+            block,
+            height,
+        })
     }
 
-    /// `count` bands of about equal work, `work[y]` (finite, positive) the work of row y:
-    /// band k ends at the row boundary whose work above comes closest to k / count of the
-    /// whole, every band keeping at least one row; or a usage error if the frame has fewer
-    /// rows than bands.
-    pub fn by_work(count: u32, work: &[f32]) -> Result<Bands> {
-        let height = work.len() as u32;
-        let even = Bands::even(count, height)?;
-        if work.iter().any(|w| !w.is_finite() || *w <= 0.0) {
-            return Ok(even);
-        }
-        // Work above each row boundary, in f64: a million rows must not lose the small ones.
-        let mut above = Vec::with_capacity(work.len() + 1);
-        above.push(0.0f64);
-        for &w in work {
-            above.push(above.last().copied().unwrap_or(0.0) + w as f64);
-        }
-        let total = above[work.len()];
-        let mut starts = vec![0u32];
-        for k in 1..count {
-            let goal = total * k as f64 / count as f64;
-            // The first boundary with at least the goal above it, or the one before it.
-            let at = above.partition_point(|&a| a < goal) as u32;
-            let closer = if at > 0 && goal - above[at as usize - 1] < above[at as usize] - goal {
-                at - 1
-            } else {
-                at
-            };
-            // At least one row in this band and in each of the count - k after it.
-            let previous = *starts.last().expect("starts at 0");
-            starts.push(closer.clamp(previous + 1, height - (count - k)));
-        }
-        starts.push(height);
-        Ok(Bands { starts })
-    }
-
-    /// How many bands.
+    /// How many tiles.
     pub fn count(&self) -> u32 {
-        self.starts.len() as u32 - 1
+        self.count
     }
 
-    /// The rows `y0..y1` of tile `tile` (its count must be the bands').
-    pub fn rows(&self, tile: Tile) -> (u32, u32) {
-        let i = tile.index as usize;
-        (self.starts[i - 1], self.starts[i])
+    /// Rows per block.
+    pub fn block(&self) -> u32 {
+        self.block
     }
 
-    /// The frame's height.
-    pub fn height(&self) -> u32 {
-        self.starts[self.starts.len() - 1]
+    /// Whether row `y` is tile `tile`'s.
+    pub fn owns(&self, tile: Tile, y: u32) -> bool {
+        (y / self.block) % self.count == tile.index - 1
     }
-}
 
-impl fmt::Display for Bands {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let words: Vec<String> = self.starts.iter().map(u32::to_string).collect();
-        f.write_str(&words.join(","))
+    /// The rows of tile `tile` (its count must be this tiling's), top first.
+    pub fn rows(&self, tile: Tile) -> impl Iterator<Item = u32> + '_ {
+        let first = (tile.index - 1) * self.block;
+        let step = self.count * self.block;
+        (first..self.height)
+            .step_by(step as usize)
+            .flat_map(move |y0| y0..(y0 + self.block).min(self.height))
     }
-}
 
-impl FromStr for Bands {
-    type Err = String;
-
-    fn from_str(s: &str) -> std::result::Result<Bands, String> {
-        let starts = s
-            .split(',')
-            .map(|w| w.trim().parse::<u32>())
-            .collect::<std::result::Result<Vec<u32>, _>>()
-            .map_err(|_| format!("expected rows separated by commas, found '{s}'"))?;
-        if starts.len() < 2 || starts[0] != 0 || starts.windows(2).any(|w| w[0] >= w[1]) {
-            return Err(format!(
-                "expected rows increasing from 0, at least two, found '{s}'"
-            ));
-        }
-        Ok(Bands { starts })
+    /// The rows `y0..y1` from tile `tile`'s first to its last: its EXR's data window.
+    pub fn window(&self, tile: Tile) -> (u32, u32) {
+        let first = (tile.index - 1) * self.block;
+        let step = self.count * self.block;
+        // The start of the tile's last block, then its end.
+        let last = first + (self.height - 1 - first) / step * step;
+        (first, (last + self.block).min(self.height))
     }
 }
 
@@ -194,42 +154,20 @@ pub struct RenderTag {
     pub scene: String,
     /// Method, its settings, seed and eye rays per pixel, as `key=value` words.
     pub settings: String,
-    /// Which tile, for a tile.
-    pub tile: Option<Tile>,
-    /// A tile's bands where they are not the even ones.
-    pub bands: Option<Bands>,
+    /// Which tile, for a tile, and the rows of its blocks ([`Tiling`]).
+    pub tile: Option<(Tile, u32)>,
 }
 
 impl RenderTag {
     /// The record of this program's render of the scene of digest `scene` (hex) with
-    /// `settings`.
-    pub fn new(scene: String, settings: String, tile: Option<Tile>) -> RenderTag {
+    /// `settings`; of a tile, with its blocks' rows.
+    pub fn new(scene: String, settings: String, tile: Option<(Tile, u32)>) -> RenderTag {
         RenderTag {
             program: concat!("lightcuts ", env!("CARGO_PKG_VERSION")).to_string(),
             scene,
             settings,
             tile,
-            bands: None,
         }
-    }
-
-    /// The record of tile `self.tile` of `bands`: they are named unless they are the even
-    /// ones.
-    pub fn with_bands(self, bands: &Bands) -> RenderTag {
-        let even = Bands::even(bands.count(), bands.height()).ok();
-        RenderTag {
-            bands: (even.as_ref() != Some(bands)).then(|| bands.clone()),
-            ..self
-        }
-    }
-
-    /// The bands of this tile's frame of `height` rows: the named ones, else the even ones.
-    pub fn bands(&self, height: u32) -> Option<Result<Bands>> {
-        let tile = self.tile?;
-        Some(match &self.bands {
-            Some(b) => Ok(b.clone()),
-            None => Bands::even(tile.count, height),
-        })
     }
 
     /// The attribute's entries.
@@ -240,11 +178,9 @@ impl RenderTag {
             format!("scene={}", self.scene),
             format!("settings={}", self.settings),
         ];
-        if let Some(tile) = self.tile {
+        if let Some((tile, block)) = self.tile {
             entries.push(format!("tile={tile}"));
-        }
-        if let Some(bands) = &self.bands {
-            entries.push(format!("bands={bands}"));
+            entries.push(format!("block={block}"));
         }
         entries
     }
@@ -257,10 +193,11 @@ impl RenderTag {
                 .find_map(|e| e.strip_prefix(key).and_then(|v| v.strip_prefix('=')))
         };
         match get("format") {
-            Some(f) if f == TAG_FORMAT.to_string() || f == "1" => {}
+            Some(f) if f == TAG_FORMAT.to_string() => {}
             Some(f) => {
                 return Err(format!(
-                    "its lightcuts record is of format {f}, this lightcuts reads {TAG_FORMAT}"
+                    "its lightcuts record is of format {f}, this lightcuts reads {TAG_FORMAT} \
+                     (render it again)"
                 ));
             }
             None => return Err("its lightcuts record has no format".into()),
@@ -270,31 +207,39 @@ impl RenderTag {
                 .map(str::to_string)
                 .ok_or_else(|| format!("its lightcuts record has no {key}"))
         };
+        let tile = match get("tile") {
+            None => None,
+            Some(t) => {
+                let tile = t.parse::<Tile>().map_err(|e| format!("tile: {e}"))?;
+                let block = need("block")?
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|&b| b > 0)
+                    .ok_or("block: expected a whole number of rows, at least 1")?;
+                Some((tile, block))
+            }
+        };
         Ok(RenderTag {
             program: need("program")?,
             scene: need("scene")?,
             settings: need("settings")?,
-            tile: get("tile")
-                .map(|t| t.parse::<Tile>().map_err(|e| format!("tile: {e}")))
-                .transpose()?,
-            bands: get("bands")
-                .map(|b| b.parse::<Bands>().map_err(|e| format!("bands: {e}")))
-                .transpose()?,
+            tile,
         })
     }
 }
 
 /// Puts `tiles` (each file's path, image and record) back into one frame, with the record
-/// of the whole. Every tile must be of the same frame size, program, scene and settings as
-/// the first, a tile's data window must be its band, and the tiles must cover the frame
-/// with no pixel twice: otherwise an error naming the tile (or listing the missing ones),
-/// checked before any pixel is copied.
+/// of the whole. Every one must be a tile of the same frame size, program, scene, settings,
+/// tile count and blocks as the first, its data window its rows' ([`Tiling::window`]), no
+/// tile may come twice and all must be there: otherwise an error naming the file (or listing
+/// the missing tiles), checked before any pixel is copied.
 pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, RenderTag)> {
     let Some((first_path, first, first_tag)) = tiles.first() else {
         return Err(Error::Usage("merge needs at least one tile".into()));
     };
     let (w, h) = (first.frame_width, first.frame_height);
     let name = |p: &Path| p.display().to_string();
+    let mut tiling = None;
     for (path, image, tag) in tiles {
         let differs = |what: &str, this: &str, that: &str| {
             Error::file(
@@ -325,127 +270,95 @@ pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, Rend
         if tag.settings != first_tag.settings {
             return Err(differs("settings", &tag.settings, &first_tag.settings));
         }
-        if let Some(tile) = tag.tile {
-            if let Some(b) = first_tag.tile.map(|t| t.count)
-                && tile.count != b
-            {
-                return Err(differs("tile count", &tile.to_string(), &format!("of {b}")));
-            }
-            let bands = tag
-                .bands(h as u32)
-                .expect("a tile")
-                .map_err(|e| Error::file(path, e.to_string()))?;
-            if first_tag.tile.is_some() && tag.bands != first_tag.bands {
-                let name = |b: &Option<Bands>| b.as_ref().map_or("even".into(), Bands::to_string);
-                return Err(differs("bands", &name(&tag.bands), &name(&first_tag.bands)));
-            }
-            if bands.count() != tile.count || bands.height() != h as u32 {
-                return Err(Error::file(
-                    path,
-                    format!("its bands ({bands}) are not {} of {h} rows", tile.count),
+        let Some((tile, block)) = tag.tile else {
+            return Err(Error::file(
+                path,
+                "not a tile: its record names no tile (render it with --tile I/N)",
+            ));
+        };
+        if let Some((t, b)) = first_tag.tile {
+            if tile.count != t.count {
+                return Err(differs(
+                    "tile count",
+                    &tile.to_string(),
+                    &format!("of {}", t.count),
                 ));
             }
-            let (y0, y1) = bands.rows(tile);
-            if (image.x0, image.y0, image.width, image.height)
-                != (0, y0 as usize, w, (y1 - y0) as usize)
-            {
+            if block != b {
+                return Err(differs(
+                    "blocks",
+                    &format!("{block} rows"),
+                    &format!("{b} rows"),
+                ));
+            }
+        }
+        let t = Tiling::new(tile.count, block, h as u32)
+            .map_err(|e| Error::file(path, e.to_string()))?;
+        let (y0, y1) = t.window(tile);
+        if (image.x0, image.y0, image.width, image.height)
+            != (0, y0 as usize, w, (y1 - y0) as usize)
+        {
+            return Err(Error::file(
+                path,
+                format!(
+                    "its data window ({}x{} at {},{}) is not tile {tile}'s rows {y0} to {}",
+                    image.width,
+                    image.height,
+                    image.x0,
+                    image.y0,
+                    y1 - 1
+                ),
+            ));
+        }
+        tiling = Some(t);
+    }
+    let tiling = tiling.expect("at least one tile, each checked");
+    let index = |(_, _, tag): &(PathBuf, Image, RenderTag)| tag.tile.map_or(0, |(t, _)| t.index);
+    // A tile twice, named by both files.
+    for (a, tile_a) in tiles.iter().enumerate() {
+        for tile_b in &tiles[a + 1..] {
+            if tile_a.0 == tile_b.0 {
+                return Err(Error::file(&tile_b.0, "is given twice"));
+            }
+            if index(tile_a) == index(tile_b) {
                 return Err(Error::file(
-                    path,
+                    &tile_b.0,
                     format!(
-                        "its data window ({}x{} at {},{}) is not tile {tile}'s rows {y0} to {}",
-                        image.width,
-                        image.height,
-                        image.x0,
-                        image.y0,
-                        y1 - 1
+                        "overlaps {}: both are tile {}/{}",
+                        name(&tile_a.0),
+                        index(tile_a),
+                        tiling.count()
                     ),
                 ));
             }
         }
     }
-    // Overlaps, named by both files.
-    let rect = |i: &Image| (i.x0, i.y0, i.x0 + i.width, i.y0 + i.height);
-    for (a, (path_a, image_a, _)) in tiles.iter().enumerate() {
-        let (ax0, ay0, ax1, ay1) = rect(image_a);
-        for (path_b, image_b, _) in &tiles[a + 1..] {
-            let (bx0, by0, bx1, by1) = rect(image_b);
-            if path_a == path_b {
-                return Err(Error::file(path_b, "is given twice"));
-            }
-            if ax0 < bx1 && bx0 < ax1 && ay0 < by1 && by0 < ay1 {
-                return Err(Error::file(
-                    path_b,
-                    format!(
-                        "overlaps {} (rows {} to {})",
-                        name(path_a),
-                        ay0.max(by0),
-                        ay1.min(by1) - 1
-                    ),
-                ));
-            }
-        }
-    }
-    // No overlaps and every tile inside the frame: the frame is covered when the areas add
-    // up to it.
-    let covered: usize = tiles.iter().map(|(_, i, _)| i.width * i.height).sum();
-    if covered != w * h {
-        return Err(Error::Usage(missing(tiles, w, h)));
+    if tiles.len() != tiling.count() as usize {
+        let absent: Vec<String> = (1..=tiling.count())
+            .filter(|&i| tiles.iter().all(|t| index(t) != i))
+            .map(|i| format!("{i}/{}", tiling.count()))
+            .collect();
+        return Err(Error::Usage(format!(
+            "incomplete: {} of {} tiles missing: {}",
+            absent.len(),
+            tiling.count(),
+            absent.join(", ")
+        )));
     }
     let mut frame = Image::full(w, h, vec![[0.0; 3]; w * h]);
-    for (_, image, _) in tiles {
-        for y in 0..image.height {
-            let from = &image.pixels[y * image.width..(y + 1) * image.width];
-            let at = (image.y0 + y) * w + image.x0;
-            frame.pixels[at..at + image.width].copy_from_slice(from);
+    for (_, image, tag) in tiles {
+        let (tile, _) = tag.tile.expect("each checked to be a tile");
+        for y in tiling.rows(tile) {
+            let from = (y as usize - image.y0) * w;
+            let at = y as usize * w;
+            frame.pixels[at..at + w].copy_from_slice(&image.pixels[from..from + w]);
         }
     }
     let tag = RenderTag {
         tile: None,
-        bands: None,
         ..first_tag.clone()
     };
     Ok((frame, tag))
-}
-
-/// What `tiles` leave out of a frame of `w` x `h` pixels: the missing tiles by number and
-/// rows when they are numbered, else the uncovered pixels.
-fn missing(tiles: &[(PathBuf, Image, RenderTag)], w: usize, h: usize) -> String {
-    let covered: usize = tiles.iter().map(|(_, i, _)| i.width * i.height).sum();
-    let uncovered = w * h - covered;
-    let count = tiles.iter().find_map(|(_, _, t)| t.tile.map(|t| t.count));
-    let Some(count) = count else {
-        return format!(
-            "incomplete: {uncovered} of the frame's {} pixels are in no tile",
-            w * h
-        );
-    };
-    let present: Vec<u32> = tiles
-        .iter()
-        .filter_map(|(_, _, t)| t.tile.map(|t| t.index))
-        .collect();
-    let bands = tiles
-        .iter()
-        .find_map(|(_, _, t)| t.bands(h as u32))
-        .and_then(|b| b.ok());
-    let absent: Vec<String> = (1..=count)
-        .filter(|i| !present.contains(i))
-        .map(|index| {
-            let tile = Tile { index, count };
-            match &bands {
-                Some(b) if b.count() == count => {
-                    let (y0, y1) = b.rows(tile);
-                    format!("{tile} (rows {y0} to {})", y1 - 1)
-                }
-                _ => tile.to_string(),
-            }
-        })
-        .collect();
-    format!(
-        "incomplete: {} of {count} tiles missing ({uncovered} of {} pixels): {}",
-        absent.len(),
-        w * h,
-        absent.join(", ")
-    )
 }
 
 #[cfg(test)]
@@ -453,128 +366,43 @@ mod tests {
     use super::*;
 
     #[test]
-    fn tiles_are_even_bands_that_cover_the_frame_once() {
-        for height in 1..40 {
-            for count in 1..=height {
-                let mut next = 0;
-                for index in 1..=count {
-                    let (y0, y1) = Tile { index, count }.rows(height).unwrap();
-                    assert_eq!(y0, next, "{index}/{count} of {height}");
-                    let rows = y1 - y0;
-                    assert!(rows == height / count || rows == height / count + 1);
-                    next = y1;
-                }
-                assert_eq!(next, height);
-            }
-            assert!(
-                Tile {
-                    index: 1,
-                    count: height + 1
-                }
-                .rows(height)
-                .is_err()
-            );
-        }
-    }
-
-    #[test]
-    fn bands_by_work_cover_the_frame_at_about_equal_work() {
-        let mut rng = crate::sampling::Rng::new(5, crate::sampling::Stream::Camera, &[]);
-        for height in [1u32, 2, 7, 40, 480] {
-            // Uniform, heavy-tailed and one-hot work: a light band, a bright spot.
-            let shapes: [&dyn Fn(u32) -> f32; 3] = [
-                &|_| 1.0,
-                &|y| 1e-3 + (y as f32 / height as f32).powi(6) * 1e3,
-                &|y| if y == height / 2 { 1e6 } else { 1.0 },
-            ];
-            for (s, shape) in shapes.into_iter().enumerate() {
-                let work: Vec<f32> = (0..height)
-                    .map(|y| shape(y) * (0.5 + rng.next_f32()))
-                    .collect();
-                let total: f64 = work.iter().map(|&w| w as f64).sum();
-                let heaviest = work.iter().copied().fold(0.0f32, f32::max) as f64;
-                for count in [1, 2, 3, 8, 16].into_iter().filter(|&c| c <= height) {
-                    let bands = Bands::by_work(count, &work).unwrap();
-                    assert_eq!((bands.count(), bands.height()), (count, height));
-                    let mut next = 0;
-                    let mut above = 0.0f64;
+    fn a_tiling_deals_every_row_to_one_tile_in_blocks() {
+        for height in 1..40u32 {
+            for block in 1..6u32 {
+                let blocks = height.div_ceil(block);
+                for count in 1..=blocks {
+                    let tiling = Tiling::new(count, block, height).unwrap();
+                    let mut owner = vec![0u32; height as usize];
+                    let mut sizes = Vec::new();
                     for index in 1..=count {
-                        let (y0, y1) = bands.rows(Tile { index, count });
-                        assert!(y0 == next && y1 > y0, "{index}/{count} of {height}");
-                        above += work[y0 as usize..y1 as usize]
-                            .iter()
-                            .map(|&w| w as f64)
-                            .sum::<f64>();
-                        // Each cut at the row boundary nearest its goal: within half the
-                        // heaviest row of it (where no band has to be given a row it would
-                        // not have had: not for the bright spot, nor in a few rows).
-                        let goal = total * index as f64 / count as f64;
-                        if s < 2 && height >= 30 * count {
-                            let off = (above - goal).abs();
-                            assert!(
-                                off <= 0.5 * heaviest + 1e-6 * total,
-                                "{index}/{count} of {height}: {off} ({bands})"
-                            );
+                        let tile = Tile { index, count };
+                        let rows: Vec<u32> = tiling.rows(tile).collect();
+                        assert!(!rows.is_empty(), "{tile} of {height}, blocks of {block}");
+                        assert!(rows.windows(2).all(|r| r[0] < r[1]), "top first");
+                        for &y in &rows {
+                            assert!(tiling.owns(tile, y));
+                            assert_eq!(y / block % count, index - 1);
+                            owner[y as usize] += 1;
                         }
-                        next = y1;
+                        let (y0, y1) = tiling.window(tile);
+                        assert_eq!((y0, y1), (rows[0], rows[rows.len() - 1] + 1));
+                        sizes.push(rows.len() as u32);
                     }
-                    assert_eq!(next, height);
-                    assert_eq!(bands.to_string().parse::<Bands>(), Ok(bands.clone()));
+                    assert!(owner.iter().all(|&o| o == 1), "every row once");
+                    // Within one block of each other.
+                    let (lo, hi) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
+                    assert!(hi - lo <= block, "{height} rows, {count} tiles of {block}");
                 }
+                let err = Tiling::new(blocks + 1, block, height).unwrap_err();
+                assert_eq!(err.exit_code(), 2);
+                assert!(err.to_string().contains(&format!("at most {blocks} tiles")));
             }
         }
-        // Uniform work gives the even bands; bad work falls back to them.
-        let even = Bands::even(8, 480).unwrap();
-        assert_eq!(Bands::by_work(8, &[2.0; 480]).unwrap(), even);
-        assert_eq!(Bands::by_work(8, &[f32::NAN; 480]).unwrap(), even);
-        assert!(Bands::by_work(9, &[1.0; 8]).is_err());
-        for bad in ["", "0", "1,2", "0,3,3", "0,4,2", "0,a"] {
-            assert!(bad.parse::<Bands>().is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn uneven_bands_are_recorded_and_merge() {
-        let bands: Bands = "0,1,5,7".parse().unwrap();
-        let tile = |index: u32| {
-            let t = Tile { index, count: 3 };
-            let (y0, y1) = bands.rows(t);
-            let rows = (y1 - y0) as usize;
-            let image = Image {
-                width: 3,
-                height: rows,
-                pixels: (0..rows * 3)
-                    .map(|i| [(y0 as usize * 3 + i) as f32, 0.0, 1.0])
-                    .collect(),
-                x0: 0,
-                y0: y0 as usize,
-                frame_width: 3,
-                frame_height: 7,
-            };
-            let tag = RenderTag::new("s".into(), "x".into(), Some(t)).with_bands(&bands);
-            (PathBuf::from(format!("t{index}.exr")), image, tag)
-        };
-        let tiles: Vec<_> = [2, 3, 1].map(tile).into();
-        assert_eq!(
-            RenderTag::parse(&tiles[0].2.entries()),
-            Ok(tiles[0].2.clone())
-        );
-        assert!(tiles[0].2.entries().contains(&"bands=0,1,5,7".to_string()));
-        let (frame, tag) = merge_tiles(&tiles).unwrap();
-        assert_eq!((tag.tile, tag.bands), (None, None));
-        let want: Vec<[f32; 3]> = (0..21).map(|i| [i as f32, 0.0, 1.0]).collect();
-        assert_eq!(frame.pixels, want);
-        // Missing: named with its rows from the record; another tiling refused.
-        let err = merge_tiles(&tiles[..2]).unwrap_err().to_string();
-        assert!(err.contains("1/3 (rows 0 to 0)"), "{err}");
-        let mut other = tiles.clone();
-        other[1].2.bands = None;
-        let err = merge_tiles(&other).unwrap_err().to_string();
-        assert!(err.contains("other bands"), "{err}");
-        // Even bands are not named: a tile's record is as before.
-        let even = Bands::even(3, 7).unwrap();
-        let plain = RenderTag::new("s".into(), "x".into(), Some(Tile { index: 1, count: 3 }));
-        assert_eq!(plain.clone().with_bands(&even), plain);
+        let rows: Vec<u32> = Tiling::new(3, 2, 11)
+            .unwrap()
+            .rows(Tile { index: 2, count: 3 })
+            .collect();
+        assert_eq!(rows, [2, 3, 8, 9]);
     }
 
     #[test]
@@ -590,8 +418,9 @@ mod tests {
         let tag = RenderTag::new(
             "ab".into(),
             "method=brute seed=1".into(),
-            Some(Tile { index: 3, count: 7 }),
+            Some((Tile { index: 3, count: 7 }, 8)),
         );
+        assert!(tag.entries().contains(&"block=8".to_string()));
         assert_eq!(RenderTag::parse(&tag.entries()), Ok(tag.clone()));
         let whole = RenderTag { tile: None, ..tag };
         assert_eq!(RenderTag::parse(&whole.entries()), Ok(whole));
@@ -600,18 +429,41 @@ mod tests {
                 .unwrap_err()
                 .contains("format 9")
         );
+        // A tile of bands (format 2) is refused: its rows are not these.
+        let old = ["format=2", "program=p", "scene=s", "settings=x", "tile=1/2"];
+        let old: Vec<String> = old.iter().map(|e| e.to_string()).collect();
+        assert!(RenderTag::parse(&old).unwrap_err().contains("format 2"));
+        let mut no_block = RenderTag::new(
+            "s".into(),
+            "x".into(),
+            Some((Tile { index: 1, count: 2 }, 1)),
+        )
+        .entries();
+        no_block.retain(|e| !e.starts_with("block="));
+        assert!(
+            RenderTag::parse(&no_block)
+                .unwrap_err()
+                .contains("no block")
+        );
     }
 
-    fn tile(index: u32, count: u32, h: usize) -> (PathBuf, Image, RenderTag) {
+    /// Tile `index` of `count` of a frame 3 pixels wide and `h` high in blocks of `block`
+    /// rows: pixel i of the frame is (i, 0, 1) on its rows, 0 elsewhere in its window.
+    fn tile(index: u32, count: u32, block: u32, h: usize) -> (PathBuf, Image, RenderTag) {
         let t = Tile { index, count };
-        let (y0, y1) = t.rows(h as u32).unwrap();
-        let rows = (y1 - y0) as usize;
-        let pixels = (0..rows * 3)
-            .map(|i| [(y0 as usize * 3 + i) as f32, 0.0, 1.0])
+        let tiling = Tiling::new(count, block, h as u32).unwrap();
+        let (y0, y1) = tiling.window(t);
+        let pixels = (y0..y1)
+            .flat_map(|y| {
+                (0..3).map(move |x| match tiling.owns(t, y) {
+                    true => [(y as usize * 3 + x) as f32, 0.0, 1.0],
+                    false => [0.0; 3],
+                })
+            })
             .collect();
         let image = Image {
             width: 3,
-            height: rows,
+            height: (y1 - y0) as usize,
             pixels,
             x0: 0,
             y0: y0 as usize,
@@ -621,32 +473,37 @@ mod tests {
         (
             PathBuf::from(format!("t{index}.exr")),
             image,
-            RenderTag::new("s".into(), "x".into(), Some(t)),
+            RenderTag::new("s".into(), "x".into(), Some((t, block))),
         )
     }
 
     #[test]
     fn a_merge_puts_each_pixel_back_and_names_what_is_wrong() {
-        let tiles: Vec<_> = [3, 1, 2].map(|i| tile(i, 3, 7)).into();
-        let (frame, tag) = merge_tiles(&tiles).unwrap();
-        assert_eq!(tag.tile, None);
         let want: Vec<[f32; 3]> = (0..21).map(|i| [i as f32, 0.0, 1.0]).collect();
-        assert_eq!(frame.pixels, want);
-
-        let err = merge_tiles(&tiles[..2]).unwrap_err().to_string();
-        assert!(
-            err.contains("1 of 3 tiles missing") && err.contains("2/3 (rows 2 to 3)"),
-            "{err}"
-        );
-        let twice = [tile(1, 3, 7), tile(2, 3, 7), tile(2, 3, 7), tile(3, 3, 7)];
+        for block in [1, 2, 3] {
+            let tiles: Vec<_> = [3, 1, 2].map(|i| tile(i, 3, block, 7)).into();
+            let (frame, tag) = merge_tiles(&tiles).unwrap();
+            assert_eq!(tag.tile, None);
+            assert_eq!(frame.pixels, want, "blocks of {block}");
+        }
+        let tiles: Vec<_> = [3, 1, 2].map(|i| tile(i, 3, 1, 7)).into();
+        let err = merge_tiles(&tiles[..2]).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert_eq!(err.to_string(), "incomplete: 1 of 3 tiles missing: 2/3");
+        let twice = [
+            tile(1, 3, 1, 7),
+            tile(2, 3, 1, 7),
+            tile(2, 3, 1, 7),
+            tile(3, 3, 1, 7),
+        ];
         let err = merge_tiles(&twice).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert_eq!(err.to_string(), "t2.exr: is given twice");
-        let mut copy = tile(2, 3, 7);
+        let mut copy = tile(2, 3, 1, 7);
         copy.0 = PathBuf::from("copy.exr");
-        let overlapping = [tile(1, 3, 7), tile(2, 3, 7), copy, tile(3, 3, 7)];
+        let overlapping = [tile(1, 3, 1, 7), tile(2, 3, 1, 7), copy, tile(3, 3, 1, 7)];
         let err = merge_tiles(&overlapping).unwrap_err().to_string();
-        assert_eq!(err, "copy.exr: overlaps t2.exr (rows 2 to 3)");
+        assert_eq!(err, "copy.exr: overlaps t2.exr: both are tile 2/3");
 
         let mut other = tiles.clone();
         other[1].2.settings = "y".into();
@@ -663,5 +520,20 @@ mod tests {
         other[2].1.frame_height = 8;
         let err = merge_tiles(&other).unwrap_err().to_string();
         assert!(err.starts_with("t2.exr: other frame size"), "{err}");
+        let other = [tile(3, 3, 1, 7), tile(1, 3, 2, 7)];
+        let err = merge_tiles(&other).unwrap_err().to_string();
+        assert!(err.starts_with("t1.exr: other blocks"), "{err}");
+        let other = [tile(3, 3, 1, 7), tile(1, 4, 1, 7)];
+        let err = merge_tiles(&other).unwrap_err().to_string();
+        assert!(err.starts_with("t1.exr: other tile count"), "{err}");
+        // A data window that is not the tile's rows; a render that is no tile.
+        let mut other = tiles.clone();
+        other[0].1.y0 = 0;
+        let err = merge_tiles(&other).unwrap_err().to_string();
+        assert!(err.starts_with("t3.exr: its data window"), "{err}");
+        let mut other = tiles.clone();
+        other[1].2.tile = None;
+        let err = merge_tiles(&other).unwrap_err().to_string();
+        assert!(err.starts_with("t1.exr: not a tile"), "{err}");
     }
 }

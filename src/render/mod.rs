@@ -14,7 +14,6 @@ mod light_bvh;
 mod light_sampling;
 mod lightcuts;
 mod mdlc;
-mod pilot;
 mod power;
 mod prepared;
 mod prepared_file;
@@ -39,7 +38,6 @@ pub use integrator::{
 pub use light_bvh::LightBvh;
 pub use lightcuts::Lightcuts;
 pub use mdlc::Mdlc;
-pub use pilot::Pilot;
 pub use power::Power;
 pub use prepared::Prepared;
 pub use prepared_file::{
@@ -62,7 +60,7 @@ pub(crate) use {
 
 use crate::embree::{OcclusionTime, Tracing, ticks};
 use crate::error::{Error, Result};
-use crate::image::{Image, PixelSamples};
+use crate::image::{Image, PixelSamples, Tile, Tiling};
 use crate::sampling::{Rng, Stream};
 use crate::scene::{Camera, Medium, MethodSettings, Placement};
 
@@ -84,6 +82,27 @@ pub enum Selection {
     },
     /// This many distinct pixels drawn by the seed.
     Subset(usize),
+    /// The rows of one tile of a tiling of the frame, every column.
+    Tile {
+        /// How the frame's rows are dealt to the tiles.
+        tiling: Tiling,
+        /// Which tile.
+        tile: Tile,
+    },
+}
+
+/// The rows of the blocks `render --tile` deals to tiles ([`Tiling`]) for `settings`: 1 for
+/// the methods that render pixel by pixel; for those that share work over image regions the
+/// regions' height, so that each region is computed by one tile only (as a whole render
+/// computes it once).
+pub fn tile_block(settings: &MethodSettings) -> u32 {
+    match settings {
+        MethodSettings::Swz94 { .. } => swz94::TILE,
+        MethodSettings::Fernandez02 { .. } => fernandez02::TILE,
+        MethodSettings::Donikian06 { .. } => donikian06::BLOCK * donikian06::REGION,
+        MethodSettings::Reconstruction { spacing, .. } => *spacing,
+        _ => 1,
+    }
 }
 
 /// How to render.
@@ -144,7 +163,7 @@ pub struct RenderOutput {
     /// Whether a cut of the pixel stopped at `max_cut` (lightcuts), in the order of the pixels.
     pub at_max_cut: Vec<bool>,
     /// Seconds each pixel took on its thread, in the order of the pixels (a measurement, as
-    /// `seconds` is: it differs from run to run; what the tiles' pilot weighs rows by).
+    /// `seconds` is: it differs from run to run).
     pub pixel_seconds: Vec<f32>,
     /// Work done.
     pub counters: Counters,
@@ -184,6 +203,17 @@ impl Selection {
                 }
                 Ok((y0..y1)
                     .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                    .collect())
+            }
+            Selection::Tile { tiling, tile } => {
+                if tiling.window(tile).1 > height {
+                    return Err(Error::Internal(format!(
+                        "tile {tile} is not of the {width}x{height} image"
+                    )));
+                }
+                Ok(tiling
+                    .rows(tile)
+                    .flat_map(|y| (0..width).map(move |x| (x, y)))
                     .collect())
             }
             Selection::Subset(n) => {
@@ -307,6 +337,27 @@ pub fn render_observed(
             frame_width: w,
             frame_height: h,
         }),
+        Selection::Tile { tiling, tile } => {
+            // The rows from the tile's first to its last, the other tiles' zero.
+            let (y0, y1) = tiling.window(tile);
+            let mut window = vec![[0.0; 3]; w * (y1 - y0) as usize];
+            let mut values = values.into_iter();
+            for y in tiling.rows(tile) {
+                let at = (y - y0) as usize * w;
+                for (to, v) in window[at..at + w].iter_mut().zip(&mut values) {
+                    *to = v;
+                }
+            }
+            Pixels::Image(Image {
+                width: w,
+                height: (y1 - y0) as usize,
+                pixels: window,
+                x0: 0,
+                y0: y0 as usize,
+                frame_width: w,
+                frame_height: h,
+            })
+        }
         Selection::Subset(_) => Pixels::Samples(PixelSamples {
             frame_width: w,
             frame_height: h,

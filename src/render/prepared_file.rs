@@ -2,8 +2,7 @@
 //! eye ray that does not need the ray tracer's acceleration structure (the scene as loaded,
 //! its meshes, materials, textures and maps included; the point lights from every source, the
 //! VPLs, the light trees with their representative sets), written once so that the tiles of
-//! a render farm read it instead of each redoing it, and the pilot's estimate of each row's
-//! work ([`Pilot`]), so that they cut their bands at equal work. A render that reads it
+//! a render farm read it instead of each redoing it. A render that reads it
 //! parses no OBJ: it hashes the files the scene was made from, to know that they are
 //! unchanged, and builds Embree's scene from the stored triangles.
 //!
@@ -38,7 +37,6 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::Prepared;
-use super::pilot::Pilot;
 use crate::error::{Error, Result};
 use crate::lights::{DirectionalLight, IndirectStats, LightSet, OmniLight, OrientedLight, Origins};
 use crate::lighttree::{LightTree, LightTrees, MAX_REPRESENTATIVE_SETS};
@@ -55,8 +53,8 @@ use crate::scene::{
 pub const MAGIC: [u8; 8] = *b"lcprep\n\0";
 
 /// The version of the layout above and of the header; raised whenever either changes (2:
-/// the pilot; 3: the scene).
-pub const FORMAT_VERSION: u32 = 3;
+/// the pilot; 3: the scene; 4: no pilot, the tiles being interleaved rows).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// What a prepared-scene file says about itself, checked before its payload is read.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -78,9 +76,6 @@ pub struct PreparedHeader {
     pub payload_bytes: u64,
     /// SHA-256 of the payload.
     pub payload_sha256: [u8; 32],
-    /// Each row's estimated work, where the scene's method renders pixel by pixel: in the
-    /// header, so that a tile reads its bands before the payload.
-    pub pilot: Option<Pilot>,
 }
 
 /// The scene file's own film and seed. `prepare`'s flags may override them in the scene it
@@ -129,15 +124,13 @@ pub fn representative_sets(scene: &Scene) -> u32 {
 }
 
 /// Writes `prepared` (its trees are built first if they were not) to `path`, with the
-/// fingerprint of its scene's files, the scene file's own film and seed (`written`) and
-/// `pilot`. The file is written beside `path` and renamed into place, so that a reader never
+/// fingerprint of its scene's files and the scene file's own film and seed (`written`). The file is written beside `path` and renamed into place, so that a reader never
 /// sees half of one.
 pub fn write_prepared(
     path: &Path,
     prepared: &Prepared,
     fingerprint: &Fingerprint,
     written: AsWritten,
-    pilot: Option<Pilot>,
 ) -> Result<()> {
     let payload = postcard::to_allocvec(&PayloadRef {
         scene: &prepared.scene,
@@ -158,7 +151,6 @@ pub fn write_prepared(
         lights: counts.as_array().map(|&n| n as u64),
         payload_bytes: payload.len() as u64,
         payload_sha256: Sha256::digest(&payload).into(),
-        pilot,
     };
     let header = postcard::to_allocvec(&header)
         .map_err(|e| Error::Internal(format!("cannot serialise the header: {e}")))?;
@@ -252,8 +244,7 @@ impl PreparedFile {
         Ok((scene, file))
     }
 
-    /// The header: the files the scene was made from (as they are now: `open` checked), the
-    /// pilot.
+    /// The header: the files the scene was made from (as they are now: `open` checked).
     pub fn header(&self) -> &PreparedHeader {
         &self.header
     }

@@ -86,7 +86,7 @@ impl Method {
     /// Whether the method pays for work per tile (swz94, fernandez02, donikian06) or for image
     /// samples shared by the pixels around them (reconstruction): scattered pixels do not
     /// share that work, so their time on them does not predict their time on the frame (the
-    /// report times such methods on a crop; `prepare` times no pilot for them).
+    /// report times such methods on a crop; `render --tile` deals their regions whole).
     pub fn per_tile(self) -> bool {
         matches!(
             self,
