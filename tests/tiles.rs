@@ -312,7 +312,12 @@ fn tiles_merge_bit_exactly(load: impl Fn() -> Scene, name: &str) {
                     (PathBuf::from(format!("{index}.exr")), image, tag)
                 })
                 .collect();
-            let (merged, _) = merge_tiles(&tiles).unwrap();
+            let paths: Vec<PathBuf> = tiles.iter().map(|t| t.0.clone()).collect();
+            let (merged, _) = merge_tiles(&paths, |path| {
+                let (_, image, tag) = tiles.iter().find(|t| t.0 == path).expect("a tile");
+                Ok((image.clone(), tag.clone()))
+            })
+            .unwrap();
             let same = merged
                 .pixels
                 .iter()

@@ -35,28 +35,24 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         )));
     }
     check_writable(&args.output)?;
-    let tiles = args
-        .tiles
-        .iter()
-        .map(|path| {
-            let (image, entries) = read_exr_tagged(path)?;
-            let entries = entries.ok_or_else(|| {
-                Error::file(
-                    path,
-                    "not a lightcuts render: its header has no lightcuts record",
-                )
-            })?;
-            let tag = RenderTag::parse(&entries).map_err(|why| Error::file(path, why))?;
-            Ok((path.clone(), image, tag))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let (frame, tag) = merge_tiles(&tiles)?;
+    // Each tile is read when the merge comes to it and let go once its rows are copied.
+    let (frame, tag) = merge_tiles(&args.tiles, |path| {
+        let (image, entries) = read_exr_tagged(path)?;
+        let entries = entries.ok_or_else(|| {
+            Error::file(
+                path,
+                "not a lightcuts render: its header has no lightcuts record",
+            )
+        })?;
+        let tag = RenderTag::parse(&entries).map_err(|why| Error::file(path, why))?;
+        Ok((image, tag))
+    })?;
     write_exr_tagged(&args.output, &frame, &tag.entries())?;
     if !args.quiet {
         eprintln!(
             "{}: {} tiles merged into {}x{}",
             args.output.display(),
-            tiles.len(),
+            args.tiles.len(),
             frame.width,
             frame.height
         );

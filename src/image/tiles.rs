@@ -228,19 +228,48 @@ impl RenderTag {
     }
 }
 
-/// Puts `tiles` (each file's path, image and record) back into one frame, with the record
-/// of the whole. Every one must be a tile of the same frame size, program, scene, settings,
-/// tile count and blocks as the first, its data window its rows' ([`Tiling::window`]), no
-/// tile may come twice and all must be there: otherwise an error naming the file (or listing
-/// the missing tiles), checked before any pixel is copied.
-pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, RenderTag)> {
-    let Some((first_path, first, first_tag)) = tiles.first() else {
+/// Puts the tiles at `paths` back into one frame, with the record of the whole, reading each
+/// with `read` (its image and record) and letting it go once its rows are copied, so that a
+/// merge holds the frame and one tile however many there are. Every one must be a tile of the
+/// same frame size, program, scene, settings, tile count and blocks as the first, its data
+/// window its rows' ([`Tiling::window`]), no tile may come twice and all must be there:
+/// otherwise an error naming the file (or listing the missing tiles).
+pub fn merge_tiles(
+    paths: &[PathBuf],
+    mut read: impl FnMut(&Path) -> Result<(Image, RenderTag)>,
+) -> Result<(Image, RenderTag)> {
+    let name = |p: &Path| p.display().to_string();
+    for (a, path) in paths.iter().enumerate() {
+        if paths[..a].contains(path) {
+            return Err(Error::file(path, "is given twice"));
+        }
+    }
+    let Some(first_path) = paths.first() else {
         return Err(Error::Usage("merge needs at least one tile".into()));
     };
-    let (w, h) = (first.frame_width, first.frame_height);
-    let name = |p: &Path| p.display().to_string();
-    let mut tiling = None;
-    for (path, image, tag) in tiles {
+    // The first tile's frame, record and tiling; then which file gave each tile.
+    let mut first: Option<(usize, usize, RenderTag, Tiling)> = None;
+    let mut frame = Image::full(0, 0, Vec::new());
+    let mut seen: Vec<Option<&PathBuf>> = Vec::new();
+    for path in paths {
+        let (image, tag) = read(path)?;
+        let Some((tile, block)) = tag.tile else {
+            return Err(Error::file(
+                path,
+                "not a tile: its record names no tile (render it with --tile I/N)",
+            ));
+        };
+        let (w, h) = (image.frame_width, image.frame_height);
+        let (fw, fh, first_tag, tiling) = match &mut first {
+            Some(f) => &*f,
+            slot @ None => {
+                let tiling = Tiling::new(tile.count, block, h as u32)
+                    .map_err(|e| Error::file(path, e.to_string()))?;
+                frame = Image::full(w, h, vec![[0.0; 3]; w * h]);
+                seen = vec![None; tile.count as usize];
+                &*slot.insert((w, h, tag.clone(), tiling))
+            }
+        };
         let differs = |what: &str, this: &str, that: &str| {
             Error::file(
                 path,
@@ -250,11 +279,11 @@ pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, Rend
                 ),
             )
         };
-        if (image.frame_width, image.frame_height) != (w, h) {
+        if (w, h) != (*fw, *fh) {
             return Err(differs(
                 "frame size",
-                &format!("{}x{}", image.frame_width, image.frame_height),
                 &format!("{w}x{h}"),
+                &format!("{fw}x{fh}"),
             ));
         }
         if tag.program != first_tag.program {
@@ -270,31 +299,21 @@ pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, Rend
         if tag.settings != first_tag.settings {
             return Err(differs("settings", &tag.settings, &first_tag.settings));
         }
-        let Some((tile, block)) = tag.tile else {
-            return Err(Error::file(
-                path,
-                "not a tile: its record names no tile (render it with --tile I/N)",
+        if tile.count != tiling.count() {
+            return Err(differs(
+                "tile count",
+                &tile.to_string(),
+                &format!("of {}", tiling.count()),
             ));
-        };
-        if let Some((t, b)) = first_tag.tile {
-            if tile.count != t.count {
-                return Err(differs(
-                    "tile count",
-                    &tile.to_string(),
-                    &format!("of {}", t.count),
-                ));
-            }
-            if block != b {
-                return Err(differs(
-                    "blocks",
-                    &format!("{block} rows"),
-                    &format!("{b} rows"),
-                ));
-            }
         }
-        let t = Tiling::new(tile.count, block, h as u32)
-            .map_err(|e| Error::file(path, e.to_string()))?;
-        let (y0, y1) = t.window(tile);
+        if block != tiling.block() {
+            return Err(differs(
+                "blocks",
+                &format!("{block} rows"),
+                &format!("{} rows", tiling.block()),
+            ));
+        }
+        let (y0, y1) = tiling.window(tile);
         if (image.x0, image.y0, image.width, image.height)
             != (0, y0 as usize, w, (y1 - y0) as usize)
         {
@@ -310,34 +329,26 @@ pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, Rend
                 ),
             ));
         }
-        tiling = Some(t);
-    }
-    let tiling = tiling.expect("at least one tile, each checked");
-    let index = |(_, _, tag): &(PathBuf, Image, RenderTag)| tag.tile.map_or(0, |(t, _)| t.index);
-    // A tile twice, named by both files.
-    for (a, tile_a) in tiles.iter().enumerate() {
-        for tile_b in &tiles[a + 1..] {
-            if tile_a.0 == tile_b.0 {
-                return Err(Error::file(&tile_b.0, "is given twice"));
-            }
-            if index(tile_a) == index(tile_b) {
-                return Err(Error::file(
-                    &tile_b.0,
-                    format!(
-                        "overlaps {}: both are tile {}/{}",
-                        name(&tile_a.0),
-                        index(tile_a),
-                        tiling.count()
-                    ),
-                ));
-            }
+        let slot = &mut seen[tile.index as usize - 1];
+        if let Some(other) = slot {
+            return Err(Error::file(
+                path,
+                format!("overlaps {}: both are tile {tile}", name(other)),
+            ));
+        }
+        *slot = Some(path);
+        for y in tiling.rows(tile) {
+            let from = (y as usize - image.y0) * w;
+            let at = y as usize * w;
+            frame.pixels[at..at + w].copy_from_slice(&image.pixels[from..from + w]);
         }
     }
-    if tiles.len() != tiling.count() as usize {
-        let absent: Vec<String> = (1..=tiling.count())
-            .filter(|&i| tiles.iter().all(|t| index(t) != i))
-            .map(|i| format!("{i}/{}", tiling.count()))
-            .collect();
+    let (_, _, first_tag, tiling) = first.expect("at least one tile, each checked");
+    let absent: Vec<String> = (1..=tiling.count())
+        .filter(|&i| seen[i as usize - 1].is_none())
+        .map(|i| format!("{i}/{}", tiling.count()))
+        .collect();
+    if !absent.is_empty() {
         return Err(Error::Usage(format!(
             "incomplete: {} of {} tiles missing: {}",
             absent.len(),
@@ -345,18 +356,9 @@ pub fn merge_tiles(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, Rend
             absent.join(", ")
         )));
     }
-    let mut frame = Image::full(w, h, vec![[0.0; 3]; w * h]);
-    for (_, image, tag) in tiles {
-        let (tile, _) = tag.tile.expect("each checked to be a tile");
-        for y in tiling.rows(tile) {
-            let from = (y as usize - image.y0) * w;
-            let at = y as usize * w;
-            frame.pixels[at..at + w].copy_from_slice(&image.pixels[from..from + w]);
-        }
-    }
     let tag = RenderTag {
         tile: None,
-        ..first_tag.clone()
+        ..first_tag
     };
     Ok((frame, tag))
 }
@@ -477,17 +479,29 @@ mod tests {
         )
     }
 
+    /// [`merge_tiles`] of tiles in memory.
+    fn merge(tiles: &[(PathBuf, Image, RenderTag)]) -> Result<(Image, RenderTag)> {
+        let paths: Vec<PathBuf> = tiles.iter().map(|t| t.0.clone()).collect();
+        let mut read = 0;
+        merge_tiles(&paths, |path| {
+            let (p, image, tag) = &tiles[read];
+            assert_eq!(p, path, "read in the order given");
+            read += 1;
+            Ok((image.clone(), tag.clone()))
+        })
+    }
+
     #[test]
     fn a_merge_puts_each_pixel_back_and_names_what_is_wrong() {
         let want: Vec<[f32; 3]> = (0..21).map(|i| [i as f32, 0.0, 1.0]).collect();
         for block in [1, 2, 3] {
             let tiles: Vec<_> = [3, 1, 2].map(|i| tile(i, 3, block, 7)).into();
-            let (frame, tag) = merge_tiles(&tiles).unwrap();
+            let (frame, tag) = merge(&tiles).unwrap();
             assert_eq!(tag.tile, None);
             assert_eq!(frame.pixels, want, "blocks of {block}");
         }
         let tiles: Vec<_> = [3, 1, 2].map(|i| tile(i, 3, 1, 7)).into();
-        let err = merge_tiles(&tiles[..2]).unwrap_err();
+        let err = merge(&tiles[..2]).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert_eq!(err.to_string(), "incomplete: 1 of 3 tiles missing: 2/3");
         let twice = [
@@ -496,44 +510,44 @@ mod tests {
             tile(2, 3, 1, 7),
             tile(3, 3, 1, 7),
         ];
-        let err = merge_tiles(&twice).unwrap_err();
+        let err = merge(&twice).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert_eq!(err.to_string(), "t2.exr: is given twice");
         let mut copy = tile(2, 3, 1, 7);
         copy.0 = PathBuf::from("copy.exr");
         let overlapping = [tile(1, 3, 1, 7), tile(2, 3, 1, 7), copy, tile(3, 3, 1, 7)];
-        let err = merge_tiles(&overlapping).unwrap_err().to_string();
+        let err = merge(&overlapping).unwrap_err().to_string();
         assert_eq!(err, "copy.exr: overlaps t2.exr: both are tile 2/3");
 
         let mut other = tiles.clone();
         other[1].2.settings = "y".into();
-        let err = merge_tiles(&other).unwrap_err().to_string();
+        let err = merge(&other).unwrap_err().to_string();
         assert!(
             err.starts_with("t1.exr: other settings than t3.exr"),
             "{err}"
         );
         let mut other = tiles.clone();
         other[2].2.scene = "t".into();
-        let err = merge_tiles(&other).unwrap_err().to_string();
+        let err = merge(&other).unwrap_err().to_string();
         assert!(err.starts_with("t2.exr: other scene"), "{err}");
         let mut other = tiles.clone();
         other[2].1.frame_height = 8;
-        let err = merge_tiles(&other).unwrap_err().to_string();
+        let err = merge(&other).unwrap_err().to_string();
         assert!(err.starts_with("t2.exr: other frame size"), "{err}");
         let other = [tile(3, 3, 1, 7), tile(1, 3, 2, 7)];
-        let err = merge_tiles(&other).unwrap_err().to_string();
+        let err = merge(&other).unwrap_err().to_string();
         assert!(err.starts_with("t1.exr: other blocks"), "{err}");
         let other = [tile(3, 3, 1, 7), tile(1, 4, 1, 7)];
-        let err = merge_tiles(&other).unwrap_err().to_string();
+        let err = merge(&other).unwrap_err().to_string();
         assert!(err.starts_with("t1.exr: other tile count"), "{err}");
         // A data window that is not the tile's rows; a render that is no tile.
         let mut other = tiles.clone();
         other[0].1.y0 = 0;
-        let err = merge_tiles(&other).unwrap_err().to_string();
+        let err = merge(&other).unwrap_err().to_string();
         assert!(err.starts_with("t3.exr: its data window"), "{err}");
         let mut other = tiles.clone();
         other[1].2.tile = None;
-        let err = merge_tiles(&other).unwrap_err().to_string();
+        let err = merge(&other).unwrap_err().to_string();
         assert!(err.starts_with("t1.exr: not a tile"), "{err}");
     }
 }
