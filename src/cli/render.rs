@@ -390,23 +390,17 @@ fn write_outputs(
     Ok(())
 }
 
-/// Per-pixel values of a render (in the order of its pixels) over its image: for a tile, its
-/// rows at their place in its window and the other tiles' rows the default; else as they are.
+/// Per-pixel values of a render (in the order of its pixels) over its image: for a tile,
+/// spread over its window ([`Tiling::spread`]); else as they are.
 fn in_window<T: Copy + Default>(
     values: &[T],
     width: usize,
     tile: Option<(Tiling, Tile)>,
 ) -> Vec<T> {
-    let Some((tiling, tile)) = tile else {
-        return values.to_vec();
-    };
-    let (y0, y1) = tiling.window(tile);
-    let mut window = vec![T::default(); (y1 - y0) as usize * width];
-    for (y, row) in tiling.rows(tile).zip(values.chunks(width)) {
-        let at = (y - y0) as usize * width;
-        window[at..at + width].copy_from_slice(row);
+    match tile {
+        Some((tiling, tile)) => tiling.spread(tile, values, width),
+        None => values.to_vec(),
     }
-    window
 }
 
 /// What the render did, as `--stats` writes it.

@@ -121,6 +121,11 @@ impl Tiling {
         self.block
     }
 
+    /// The frame's height.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
     /// Whether row `y` is tile `tile`'s.
     pub fn owns(&self, tile: Tile, y: u32) -> bool {
         (y / self.block) % self.count == tile.index - 1
@@ -142,6 +147,19 @@ impl Tiling {
         // The start of the tile's last block, then its end.
         let last = first + (self.height - 1 - first) / step * step;
         (first, (last + self.block).min(self.height))
+    }
+
+    /// Per-pixel values of tile `tile`'s rows (`width` each, in the order of
+    /// [`rows`](Self::rows)) laid over its [`window`](Self::window): each row at its place,
+    /// the other tiles' rows `T::default()`.
+    pub fn spread<T: Copy + Default>(&self, tile: Tile, values: &[T], width: usize) -> Vec<T> {
+        let (y0, y1) = self.window(tile);
+        let mut window = vec![T::default(); (y1 - y0) as usize * width];
+        for (y, row) in self.rows(tile).zip(values.chunks(width)) {
+            let at = (y - y0) as usize * width;
+            window[at..at + width].copy_from_slice(row);
+        }
+        window
     }
 }
 
@@ -247,29 +265,24 @@ pub fn merge_tiles(
     let Some(first_path) = paths.first() else {
         return Err(Error::Usage("merge needs at least one tile".into()));
     };
-    // The first tile's frame, record and tiling; then which file gave each tile.
-    let mut first: Option<(usize, usize, RenderTag, Tiling)> = None;
-    let mut frame = Image::full(0, 0, Vec::new());
-    let mut seen: Vec<Option<&PathBuf>> = Vec::new();
-    for path in paths {
-        let (image, tag) = read(path)?;
-        let Some((tile, block)) = tag.tile else {
-            return Err(Error::file(
-                path,
-                "not a tile: its record names no tile (render it with --tile I/N)",
-            ));
-        };
-        let (w, h) = (image.frame_width, image.frame_height);
-        let (fw, fh, first_tag, tiling) = match &mut first {
-            Some(f) => &*f,
-            slot @ None => {
-                let tiling = Tiling::new(tile.count, block, h as u32)
-                    .map_err(|e| Error::file(path, e.to_string()))?;
-                frame = Image::full(w, h, vec![[0.0; 3]; w * h]);
-                seen = vec![None; tile.count as usize];
-                &*slot.insert((w, h, tag.clone(), tiling))
-            }
-        };
+    let not_a_tile = |path: &Path| {
+        Error::file(
+            path,
+            "not a tile: its record names no tile (render it with --tile I/N)",
+        )
+    };
+    // The first tile sets the frame, the record and the tiling the others must match.
+    let (first, first_tag) = read(first_path)?;
+    let (tile, block) = first_tag.tile.ok_or_else(|| not_a_tile(first_path))?;
+    let (w, h) = (first.frame_width, first.frame_height);
+    let tiling = Tiling::new(tile.count, block, h as u32)
+        .map_err(|e| Error::file(first_path, e.to_string()))?;
+    let mut frame = Image::full(w, h, vec![[0.0; 3]; w * h]);
+    // Which file (its place in `paths`) gave each tile.
+    let mut seen: Vec<Option<usize>> = vec![None; tiling.count() as usize];
+    let mut add = |at: usize, image: Image, tag: &RenderTag| -> Result<()> {
+        let path = &paths[at];
+        let (tile, block) = tag.tile.ok_or_else(|| not_a_tile(path))?;
         let differs = |what: &str, this: &str, that: &str| {
             Error::file(
                 path,
@@ -279,11 +292,11 @@ pub fn merge_tiles(
                 ),
             )
         };
-        if (w, h) != (*fw, *fh) {
+        if (image.frame_width, image.frame_height) != (w, h) {
             return Err(differs(
                 "frame size",
+                &format!("{}x{}", image.frame_width, image.frame_height),
                 &format!("{w}x{h}"),
-                &format!("{fw}x{fh}"),
             ));
         }
         if tag.program != first_tag.program {
@@ -333,17 +346,22 @@ pub fn merge_tiles(
         if let Some(other) = slot {
             return Err(Error::file(
                 path,
-                format!("overlaps {}: both are tile {tile}", name(other)),
+                format!("overlaps {}: both are tile {tile}", name(&paths[*other])),
             ));
         }
-        *slot = Some(path);
+        *slot = Some(at);
         for y in tiling.rows(tile) {
             let from = (y as usize - image.y0) * w;
             let at = y as usize * w;
             frame.pixels[at..at + w].copy_from_slice(&image.pixels[from..from + w]);
         }
+        Ok(())
+    };
+    add(0, first, &first_tag)?;
+    for (at, path) in paths.iter().enumerate().skip(1) {
+        let (image, tag) = read(path)?;
+        add(at, image, &tag)?;
     }
-    let (_, _, first_tag, tiling) = first.expect("at least one tile, each checked");
     let absent: Vec<String> = (1..=tiling.count())
         .filter(|&i| seen[i as usize - 1].is_none())
         .map(|i| format!("{i}/{}", tiling.count()))

@@ -206,7 +206,7 @@ impl Selection {
                     .collect())
             }
             Selection::Tile { tiling, tile } => {
-                if tiling.window(tile).1 > height {
+                if tiling.height() != height || tiling.count() != tile.count {
                     return Err(Error::Internal(format!(
                         "tile {tile} is not of the {width}x{height} image"
                     )));
@@ -340,18 +340,10 @@ pub fn render_observed(
         Selection::Tile { tiling, tile } => {
             // The rows from the tile's first to its last, the other tiles' zero.
             let (y0, y1) = tiling.window(tile);
-            let mut window = vec![[0.0; 3]; w * (y1 - y0) as usize];
-            let mut values = values.into_iter();
-            for y in tiling.rows(tile) {
-                let at = (y - y0) as usize * w;
-                for (to, v) in window[at..at + w].iter_mut().zip(&mut values) {
-                    *to = v;
-                }
-            }
             Pixels::Image(Image {
                 width: w,
                 height: (y1 - y0) as usize,
-                pixels: window,
+                pixels: tiling.spread(tile, &values, w),
                 x0: 0,
                 y0: y0 as usize,
                 frame_width: w,

@@ -124,8 +124,9 @@ pub fn representative_sets(scene: &Scene) -> u32 {
 }
 
 /// Writes `prepared` (its trees are built first if they were not) to `path`, with the
-/// fingerprint of its scene's files and the scene file's own film and seed (`written`). The file is written beside `path` and renamed into place, so that a reader never
-/// sees half of one.
+/// fingerprint of its scene's files and the scene file's own film and seed (`written`). The
+/// file is written beside `path` and renamed into place, so that a reader never sees half of
+/// one.
 pub fn write_prepared(
     path: &Path,
     prepared: &Prepared,
