@@ -5,6 +5,7 @@
 
 mod bounds;
 mod cut;
+mod gather_receiver;
 mod packed;
 mod pending;
 mod point;

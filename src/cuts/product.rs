@@ -13,13 +13,15 @@ use std::collections::BinaryHeap;
 
 use glam::Vec3;
 
-use super::bounds::{Receiver, cluster_bound};
+use super::bounds::{ConeFrame, Receiver};
 use super::cut::{CutStats, Term};
+use super::gather_receiver::GatherReceiver;
+use super::packed::{PackedNode, PackedTree, PackedTrees};
 use super::pending::{NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
 use crate::color::luminance;
 use crate::embree::ShadowRay;
 use crate::gather::{GATHER_SETS, GatherForest, GatherNode, GatherTree};
-use crate::lighttree::{LightKind, LightTree, LightTrees, Node};
+use crate::lighttree::{LightKind, LightTree, Node};
 use crate::scene::CutSettings;
 
 /// A pair of the cut.
@@ -41,6 +43,8 @@ struct Pair {
     gather: u32,
     light_tree: u8,
     light: u32,
+    /// Where the light node's packed record is ([`record`]).
+    light_at: u32,
 }
 
 impl Pair {
@@ -52,6 +56,19 @@ impl Pair {
         } else {
             self.rep_clamped * luminance(l.intensity) * g.strength
         }
+    }
+}
+
+/// [`Pair::light_at`] of a light tree's root.
+const ROOT: u32 = u32::MAX;
+
+/// The packed record of the node at `at` in `tree`: its root ([`ROOT`]), or side `at & 1`
+/// of the pair of children in slot `at >> 1`.
+fn record<'t>(tree: &'t PackedTree, at: u32) -> &'t PackedNode {
+    if at == ROOT {
+        &tree.root
+    } else {
+        &tree.pair(at >> 1)[(at & 1) as usize]
     }
 }
 
@@ -121,33 +138,41 @@ const GATHER_PREFERENCE: f32 = 4.0;
 /// shadow rays per pixel, where the whole sphere's spread (the gather side always split
 /// first) gave 2.21%, 2.49% and 2.47% for 269, 286 and 276, and no spread (the light side
 /// always first) 3.81%, 3.50% and 4.00% (docs/benchmarks.md, "The fog's pairs").
-fn split_light(kind: LightKind, g: &GatherNode, volume: Option<f32>, l: &Node) -> bool {
-    match (g.children, l.children) {
-        (None, _) => return true,
-        (_, None) => return false,
+///
+/// `normals` is the frame of `g`'s cone of normals.
+fn split_light(
+    kind: LightKind,
+    g: &GatherNode,
+    normals: &ConeFrame,
+    volume: Option<f32>,
+    l: &PackedNode,
+) -> bool {
+    match g.children {
+        None => return true,
+        _ if l.is_leaf() => return false,
         _ => {}
     }
-    let spread = |half_angle: f32| 2.0 * half_angle.min(std::f32::consts::FRAC_PI_2).sin();
+    let l_box = l.bbox();
     let g_diag = g.bbox.diagonal_squared().sqrt();
-    let l_diag = l.bbox.diagonal_squared().sqrt();
+    let l_diag = l_box.diagonal_squared().sqrt();
     match kind {
         LightKind::Directional => {
             let g_spread = match volume {
                 Some(root_diagonal) => g_diag / root_diagonal.max(f32::MIN_POSITIVE),
-                None => spread(g.normal.half_angle),
+                None => spread(normals),
             };
             l_diag >= GATHER_PREFERENCE * g_spread
         }
         LightKind::Omni | LightKind::Oriented => {
-            let distance = (l.bbox.centre() - g.bbox.centre()).length();
+            let distance = (l_box.centre() - g.bbox.centre()).length();
             let l_cone = if kind == LightKind::Oriented {
-                spread(l.cone.half_angle)
+                spread(&l.cone)
             } else {
                 0.0
             };
             let g_spread = match volume {
                 Some(_) => 0.0,
-                None => spread(g.normal.half_angle),
+                None => spread(normals),
             };
             let l_size = l_diag + distance * l_cone;
             let g_size = g_diag + distance * g_spread;
@@ -156,18 +181,36 @@ fn split_light(kind: LightKind, g: &GatherNode, volume: Option<f32>, l: &Node) -
     }
 }
 
-/// Node `node` of `tree` as the pairs with gather points of shutter times `times` see it:
-/// its box around where its lights are over those times
-/// ([`LightTree::bbox_over`]; the node itself, borrowed, where nothing moves).
-fn at_times(tree: &LightTree, node: u32, times: [f32; 2]) -> Cow<'_, Node> {
-    let n = &tree.nodes[node as usize];
+/// The chord 2 sin(min(beta, pi / 2)) that the directions of a cone of half-angle beta span,
+/// from the sine its frame holds.
+fn spread(cone: &ConeFrame) -> f32 {
+    use std::f32::consts::FRAC_PI_2;
+    if cone.half_angle() <= FRAC_PI_2 {
+        2.0 * cone.sin()
+    } else {
+        2.0 * FRAC_PI_2.sin()
+    }
+}
+
+/// Node `node` of `tree` (its packed record `packed`) as the pairs with gather points of
+/// shutter times `times` see it: its box around where its lights are over those times
+/// ([`LightTree::bbox_over`]; the record itself, borrowed, where nothing moves).
+fn at_times<'t>(
+    tree: &LightTree,
+    node: u32,
+    packed: &'t PackedNode,
+    times: [f32; 2],
+) -> Cow<'t, PackedNode> {
     if tree.moves() {
-        Cow::Owned(Node {
-            bbox: tree.bbox_over(node, times),
-            ..*n
+        Cow::Owned(PackedNode {
+            pair: packed.pair,
+            ..PackedNode::new(&Node {
+                bbox: tree.bbox_over(node, times),
+                ..tree.nodes[node as usize]
+            })
         })
     } else {
-        Cow::Borrowed(n)
+        Cow::Borrowed(packed)
     }
 }
 
@@ -185,7 +228,7 @@ fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
 }
 
 /// Selects a cut through the product of the pixel's gather trees `gather` and the light
-/// trees `lights` and returns its estimate of the pixel's reflected radiance (strengths
+/// trees `lights` (packed over the whole shutter) and returns its estimate of the pixel's reflected radiance (strengths
 /// included). Refinement stops when every pair's bound is at most `settings.threshold` times
 /// the estimate plus `direct` (the luminance the pixel has besides reflected light).
 /// `set_of(point)` is the light trees' representative set a gather point uses;
@@ -195,21 +238,33 @@ fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
 /// as the lightcut's are ([`select_cut`](super::select_cut)): the refinements of the
 /// sequential algorithm, the rays traced when an upper estimate counting pending ones as
 /// visible says stop.
-pub fn select_product_cut(
-    gather: &GatherForest,
-    lights: &LightTrees,
+pub fn select_product_cut<'g>(
+    gather: &GatherForest<'g>,
+    lights: &PackedTrees,
     settings: CutSettings,
     direct: f32,
     set_of: impl Fn(u32) -> usize,
     mut term: impl FnMut(u32, LightKind, u32) -> Option<Term>,
     mut trace: impl FnMut(&[ShadowRay], &mut [bool]),
 ) -> (Vec3, CutStats) {
-    let by_index = lights.as_array();
     let light_tree = |t: u8| {
-        by_index[t as usize]
+        lights.by_kind[t as usize]
             .as_ref()
             .expect("pairs come from existing trees")
     };
+    // Each gather cluster's view for the bounds, made the first time a pair needs it (a
+    // cluster meets many light clusters).
+    let offsets: Vec<usize> = gather
+        .trees
+        .iter()
+        .scan(0, |n, t| {
+            let first = *n;
+            *n += t.nodes.len();
+            Some(first)
+        })
+        .collect();
+    let mut receivers: Vec<Option<GatherReceiver>> =
+        vec![None; gather.trees.iter().map(|t| t.nodes.len()).sum()];
     let mut stats = CutStats::default();
     SCRATCH.with_borrow_mut(|s| {
         s.heap.clear();
@@ -217,26 +272,30 @@ pub fn select_product_cut(
         s.settled.clear();
         s.rays.clear();
         let mut total = Vec3::ZERO;
-        // Makes the pair (gather node g of tree gt, light node l of tree lt), with the
-        // parent's representative pair when it keeps it, and adds its estimate to `total`;
-        // nothing if it cannot contribute.
+        // Makes the pair (gather node g of tree gt, light node l of tree lt at its packed
+        // record `light_at`), with the parent's representative pair when it keeps it, and
+        // adds its estimate to `total`; nothing if it cannot contribute.
         let mut visit = |s: &mut Scratch,
+                         receivers: &mut [Option<GatherReceiver<'g>>],
                          gt: u32,
                          g: u32,
                          lt: u8,
-                         l: u32,
+                         (l, light_at): (u32, u32),
                          shared: Option<((u32, u32), Vec3, f32, u32)>,
                          stats: &mut CutStats,
                          total: &mut Vec3| {
             stats.nodes_visited += 1;
-            let (gtree, ltree) = (&gather.trees[gt as usize], light_tree(lt));
+            let (gtree, packed) = (&gather.trees[gt as usize], light_tree(lt));
+            let ltree = packed.tree;
             let gn = &gtree.nodes[g as usize];
-            let ln = &*at_times(ltree, l, gn.time);
-            let exact = gn.children.is_none() && ln.children.is_none();
+            let ln = &*at_times(ltree, l, record(packed, light_at), gn.time);
+            let exact = gn.children.is_none() && ln.is_leaf();
             let bound = if exact {
                 0.0
             } else {
-                gn.strength * cluster_bound(ltree.kind, &receiver(gtree, g), ln)
+                let r = receivers[offsets[gt as usize] + g as usize]
+                    .get_or_insert_with(|| GatherReceiver::new(&receiver(gtree, g)));
+                gn.strength * r.bound(ltree.kind, ln)
             };
             if !exact && bound == 0.0 {
                 return;
@@ -256,7 +315,7 @@ pub fn select_product_cut(
             };
             let p = Pair {
                 rep_mg,
-                estimate: rep_mg * ln.intensity * gn.strength,
+                estimate: rep_mg * Vec3::from(ln.intensity) * gn.strength,
                 rep_clamped,
                 ray,
                 rep,
@@ -264,6 +323,7 @@ pub fn select_product_cut(
                 gather: g,
                 light_tree: lt,
                 light: l,
+                light_at,
             };
             *total += s.rays.value(p.ray, p.estimate);
             s.pairs.push(p);
@@ -275,11 +335,21 @@ pub fn select_product_cut(
         };
         for (gt, gtree) in gather.trees.iter().enumerate() {
             for lt in 0..3u8 {
-                let Some(ltree) = by_index[lt as usize] else {
+                let Some(packed) = &lights.by_kind[lt as usize] else {
                     continue;
                 };
-                let (g, l) = (gtree.root(), ltree.root());
-                visit(s, gt as u32, g, lt, l, None, &mut stats, &mut total);
+                let (g, l) = (gtree.root(), (packed.root_id, ROOT));
+                visit(
+                    s,
+                    &mut receivers,
+                    gt as u32,
+                    g,
+                    lt,
+                    l,
+                    None,
+                    &mut stats,
+                    &mut total,
+                );
             }
         }
         let over = |key: u64, total: Vec3| {
@@ -296,9 +366,14 @@ pub fn select_product_cut(
                 total -= s.rays.value(parent.ray, parent.estimate);
                 s.rays.release(parent.ray);
                 let gtree: &GatherTree = &gather.trees[parent.gather_tree as usize];
-                let ltree: &LightTree = light_tree(parent.light_tree);
+                let packed = light_tree(parent.light_tree);
                 let gn = &gtree.nodes[parent.gather as usize];
-                let ln = &*at_times(ltree, parent.light, gn.time);
+                let ln = &*at_times(
+                    packed.tree,
+                    parent.light,
+                    record(packed, parent.light_at),
+                    gn.time,
+                );
                 // A child whose representative pair is the parent's reuses its value.
                 let shared = Some((parent.rep, parent.rep_mg, parent.rep_clamped, parent.ray));
                 // A tree of scattering points splits by its root's diagonal.
@@ -308,18 +383,37 @@ pub fn select_product_cut(
                         .diagonal_squared()
                         .sqrt()
                 });
-                let children: [(u32, u32); 2] = if split_light(ltree.kind, gn, volume, ln) {
-                    ln.children
-                        .expect("a light cluster")
-                        .map(|c| (parent.gather, c))
-                } else {
-                    gn.children
-                        .expect("a gather cluster")
-                        .map(|c| (c, parent.light))
-                };
+                // The pair was bounded, so its gather cluster's view is made.
+                let normals = receivers
+                    [offsets[parent.gather_tree as usize] + parent.gather as usize]
+                    .as_ref()
+                    .expect("a bounded pair's gather cluster has its view")
+                    .normals();
+                let normals = *normals;
+                let children: [(u32, (u32, u32)); 2] =
+                    if split_light(packed.kind(), gn, &normals, volume, ln) {
+                        let [a, b] = ln.children;
+                        [
+                            (parent.gather, (a, 2 * ln.pair)),
+                            (parent.gather, (b, 2 * ln.pair + 1)),
+                        ]
+                    } else {
+                        let light = (parent.light, parent.light_at);
+                        gn.children.expect("a gather cluster").map(|c| (c, light))
+                    };
+                let (gt, lt) = (parent.gather_tree, parent.light_tree);
                 for (g, l) in children {
-                    let (gt, lt) = (parent.gather_tree, parent.light_tree);
-                    visit(s, gt, g, lt, l, shared, &mut stats, &mut total);
+                    visit(
+                        s,
+                        &mut receivers,
+                        gt,
+                        g,
+                        lt,
+                        l,
+                        shared,
+                        &mut stats,
+                        &mut total,
+                    );
                 }
             }
             let (pairs, rays) = (&s.pairs, &mut s.rays);
@@ -343,7 +437,8 @@ pub fn select_product_cut(
             radiance += s.rays.value(p.ray, p.estimate);
             if s.rays.visible(p.ray) {
                 let gn = &gather.trees[p.gather_tree as usize].nodes[p.gather as usize];
-                stats.clamped += p.clamped(gn, &light_tree(p.light_tree).nodes[p.light as usize]);
+                stats.clamped +=
+                    p.clamped(gn, &light_tree(p.light_tree).tree.nodes[p.light as usize]);
             }
         }
         (radiance, stats)
@@ -368,15 +463,20 @@ mod tests {
         }
     }
 
+    /// The frame of a gather cluster's normals.
+    fn frame(g: &GatherNode) -> ConeFrame {
+        ConeFrame::new(g.normal)
+    }
+
     /// A light cluster over `bbox` (positions, or directions for directional lights).
-    fn light(bbox: Aabb) -> Node {
-        Node {
+    fn light(bbox: Aabb) -> PackedNode {
+        PackedNode::new(&Node {
             intensity: Vec3::ONE,
             bbox,
             cone: Cone::of(Vec3::Y),
             children: Some([0, 1]),
             clamp_distance_squared: 0.0,
-        }
+        })
     }
 
     #[test]
@@ -400,19 +500,33 @@ mod tests {
             gather(segment(root / 8.0), sphere),
         );
         // As a surface cluster with normals all round it would always split itself first.
-        assert!(!split_light(LightKind::Directional, &whole, None, &sky));
-        assert!(!split_light(LightKind::Directional, &eighth, None, &sky));
+        assert!(!split_light(
+            LightKind::Directional,
+            &whole,
+            &frame(&whole),
+            None,
+            &sky
+        ));
+        assert!(!split_light(
+            LightKind::Directional,
+            &eighth,
+            &frame(&eighth),
+            None,
+            &sky
+        ));
         // As scattering points: the whole segment (spread 1, 3 < 4 x 1) first, an eighth of it
         // (spread 1/8, 3 >= 4 / 8) after the sky.
         assert!(!split_light(
             LightKind::Directional,
             &whole,
+            &frame(&whole),
             Some(root),
             &sky
         ));
         assert!(split_light(
             LightKind::Directional,
             &eighth,
+            &frame(&eighth),
             Some(root),
             &sky
         ));
@@ -427,8 +541,26 @@ mod tests {
             gather(segment(2.0), sphere),
             gather(segment(root / 8.0), sphere),
         );
-        assert!(!split_light(LightKind::Omni, &long, None, &lamps));
-        assert!(split_light(LightKind::Omni, &short, Some(root), &lamps));
-        assert!(!split_light(LightKind::Omni, &long, Some(root), &lamps));
+        assert!(!split_light(
+            LightKind::Omni,
+            &long,
+            &frame(&long),
+            None,
+            &lamps
+        ));
+        assert!(split_light(
+            LightKind::Omni,
+            &short,
+            &frame(&short),
+            Some(root),
+            &lamps
+        ));
+        assert!(!split_light(
+            LightKind::Omni,
+            &long,
+            &frame(&long),
+            Some(root),
+            &lamps
+        ));
     }
 }

@@ -7,7 +7,7 @@ use glam::Vec3;
 use super::Counters;
 use super::integrator::{Pixel, PixelIntegrator};
 use crate::color::luminance;
-use crate::cuts::{CutSettings, select_product_cut};
+use crate::cuts::{CutSettings, PackedTrees, select_product_cut};
 use crate::embree::{self, Tracing};
 use crate::gather::{GatherForest, GatherNode};
 use crate::lights::LightSet;
@@ -16,17 +16,46 @@ use crate::lighttree::{LightTrees, TIME_SLOTS};
 /// Multidimensional lightcuts over per-type light trees.
 pub struct Mdlc<'a> {
     /// The lights the trees index.
-    pub lights: &'a LightSet,
-    /// One tree per light type present.
-    pub trees: &'a LightTrees,
+    lights: &'a LightSet,
+    /// One tree per light type present, packed for the bounds.
+    packed: PackedTrees<'a>,
+    /// Gather trees per pixel and material: [`TIME_SLOTS`] where lights move (their bounds
+    /// are over a gather cluster's times, so clusters split by time), else 1.
+    slots: usize,
     /// Answers the shadow rays.
-    pub rays: &'a embree::Scene,
+    rays: &'a embree::Scene,
     /// Threshold (relative to the pixel's estimate) and the largest cut, in pairs per pixel.
-    pub settings: CutSettings,
+    settings: CutSettings,
     /// Seed of the gather trees' representatives.
-    pub seed: u64,
+    seed: u64,
     /// How the cut's shadow rays go to Embree.
-    pub tracing: Tracing,
+    tracing: Tracing,
+}
+
+impl<'a> Mdlc<'a> {
+    /// Multidimensional lightcuts over `trees` (of `lights`), the gather trees'
+    /// representatives drawn from `seed`, the shadow rays answered by `rays` as `tracing`
+    /// says.
+    pub fn new(
+        lights: &'a LightSet,
+        trees: &'a LightTrees,
+        rays: &'a embree::Scene,
+        settings: CutSettings,
+        seed: u64,
+        tracing: Tracing,
+    ) -> Mdlc<'a> {
+        Mdlc {
+            lights,
+            // Over the whole shutter: the cut bounds moving lights over each gather
+            // cluster's own times instead.
+            packed: PackedTrees::new(trees),
+            slots: if trees.moves() { TIME_SLOTS } else { 1 },
+            rays,
+            settings,
+            seed,
+            tracing,
+        }
+    }
 }
 
 impl PixelIntegrator for Mdlc<'_> {
@@ -44,12 +73,10 @@ impl PixelIntegrator for Mdlc<'_> {
                 (sp.material, leaf)
             })
             .collect();
-        // Moving lights are bounded over a gather cluster's times: clusters split by time.
-        let slots = if self.trees.moves() { TIME_SLOTS } else { 1 };
-        let forest = GatherForest::build(&leaves, self.seed, pixel.key.pixel, slots);
+        let forest = GatherForest::build(&leaves, self.seed, pixel.key.pixel, self.slots);
         let (radiance, cut) = select_product_cut(
             &forest,
-            self.trees,
+            &self.packed,
             self.settings,
             // The threshold is relative to the pixel's value: emission seen in the pixel
             // counts, so that a lit emitter is not refined to its last light for the few

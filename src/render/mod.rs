@@ -391,14 +391,14 @@ fn integrator<'a>(
             settings,
             options.tracing,
         ))),
-        MethodSettings::Mdlc(settings) => Box::new(Mdlc {
-            lights: &prepared.lights,
-            trees: prepared.trees(),
-            rays: &prepared.rays,
+        MethodSettings::Mdlc(settings) => Box::new(Mdlc::new(
+            &prepared.lights,
+            prepared.trees(),
+            &prepared.rays,
             settings,
             seed,
-            tracing: options.tracing,
-        }),
+            options.tracing,
+        )),
         MethodSettings::Power { samples } => Box::new(PerPoint(Power {
             lights: &prepared.lights,
             power: prepared.power(),

@@ -75,6 +75,16 @@ impl ConeFrame {
         }
     }
 
+    /// The cone's half-angle, radians.
+    pub fn half_angle(&self) -> f32 {
+        self.half_angle
+    }
+
+    /// sin of the half-angle.
+    pub fn sin(&self) -> f32 {
+        self.sin
+    }
+
     /// A vector in this frame.
     pub fn rotate(&self, v: Vec3A) -> Vec3A {
         self.rotation * v
@@ -127,7 +137,7 @@ impl ConeFrame {
 
     /// [`cos_bound`] of this cone over the box `v`.
     pub fn cos_bound_box(&self, v: Aabb) -> f32 {
-        if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
+        if covers_every_direction(v) {
             return 1.0;
         }
         let (c, h) = (v.centre(), (v.max - v.min) * 0.5);
@@ -208,7 +218,7 @@ pub fn cos_bounds4(
 
 /// The rounding error of rotating the box `v`: a few float ulps of its largest coordinate, so
 /// that a vector exactly at 90 degrees is never rotated to just below the horizon.
-fn rotation_eps(v: Aabb) -> f32 {
+pub(super) fn rotation_eps(v: Aabb) -> f32 {
     v.min.abs().max(v.max.abs()).max_element() * 8.0 * f32::EPSILON
 }
 
@@ -238,7 +248,7 @@ fn max_signed_cos(lo: Vec3A, hi: Vec3A) -> f32 {
 /// box `v` (notes section 2: rotate so that the axis is +z, then bound over the rotated box;
 /// a cone of axes of half-angle beta lowers the angle by at most beta).
 pub fn cos_bound(axes: Cone, v: Aabb) -> f32 {
-    if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
+    if covers_every_direction(v) {
         return 1.0;
     }
     ConeFrame::new(axes).cos_bound_box(v)
@@ -247,7 +257,7 @@ pub fn cos_bound(axes: Cone, v: Aabb) -> f32 {
 /// Bounds, per component, of v / |v| over the box `v`: the box of the unit directions of
 /// its vectors.
 pub fn unit_box(v: Aabb) -> Aabb {
-    if v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite() {
+    if covers_every_direction(v) {
         return Aabb {
             min: Vec3::splat(-1.0),
             max: Vec3::ONE,
@@ -275,7 +285,7 @@ pub fn unit_box(v: Aabb) -> Aabb {
 }
 
 /// Bounds, per component, of the unit vectors of a cone.
-fn cone_box(c: Cone) -> Aabb {
+pub(super) fn cone_box(c: Cone) -> Aabb {
     let mut out = Aabb {
         min: Vec3::ZERO,
         max: Vec3::ZERO,
@@ -316,19 +326,41 @@ fn toward_lights(kind: LightKind, receiver: &Receiver, node: &Node) -> Aabb {
 /// smallest clamp distance squared) (oriented), 1 (directional); infinite when the receiver
 /// touches the cluster's box and nothing clamps.
 pub fn geometric_bound(kind: LightKind, receiver: &Receiver, node: &Node) -> f32 {
-    let d2 = || receiver.bbox.distance_squared(node.bbox);
+    let cos = match kind {
+        LightKind::Oriented => cos_bound(node.cone, receiver.bbox.minus(node.bbox)),
+        _ => 1.0,
+    };
+    geometric_from(
+        kind,
+        cos,
+        receiver.bbox.distance_squared(node.bbox),
+        node.clamp_distance_squared,
+    )
+}
+
+/// [`geometric_bound`] from the bound `cos` of the emitters' cosine toward the receiver (read
+/// for oriented lights only), the squared distance `d2` between the receiver and the
+/// cluster's box and the cluster's smallest squared clamp distance.
+pub(super) fn geometric_from(
+    kind: LightKind,
+    cos: f32,
+    d2: f32,
+    clamp_distance_squared: f32,
+) -> f32 {
     match kind {
         LightKind::Directional => 1.0,
         LightKind::Omni => {
-            let d2 = d2();
-            if d2 > 0.0 { 1.0 / d2 } else { f32::INFINITY }
+            if d2 > 0.0 {
+                1.0 / d2
+            } else {
+                f32::INFINITY
+            }
         }
         LightKind::Oriented => {
-            let cos = cos_bound(node.cone, receiver.bbox.minus(node.bbox));
             if cos == 0.0 {
                 return 0.0;
             }
-            let d2 = d2().max(node.clamp_distance_squared);
+            let d2 = d2.max(clamp_distance_squared);
             if d2 > 0.0 { cos / d2 } else { f32::INFINITY }
         }
     }
@@ -342,65 +374,140 @@ pub fn material_bound(receiver: &Receiver, toward: Aabb) -> Vec3 {
     if cos_i == 0.0 {
         return Vec3::ZERO;
     }
-    let diffuse = receiver.kd * (cos_i / PI);
-    match receiver.material.lobe {
-        Lobe::None => diffuse,
-        Lobe::Phong { ks, exponent } => {
-            // The mirror direction of w_o about n turns by twice the normal's deviation and by
-            // the view direction's.
-            let (n, wo) = (receiver.normal.axis, receiver.view.axis);
-            let mirror = (2.0 * n.dot(wo) * n - wo).normalize_or_zero();
-            if mirror == Vec3::ZERO {
-                return diffuse + ks * ((exponent + 2.0) / (2.0 * PI) * cos_i);
-            }
-            let half = (2.0 * receiver.normal.half_angle + receiver.view.half_angle).min(PI);
-            let cos_alpha = cos_bound(
-                Cone {
+    let views = Views::of(receiver);
+    let cos_mirror = match views {
+        Views::Phong(Some(mirror)) => cos_bound(mirror, toward),
+        _ => 0.0,
+    };
+    views.material_bound(
+        receiver,
+        &ConeFrame::new(receiver.normal),
+        toward,
+        cos_i,
+        cos_mirror,
+    )
+}
+
+/// What the material bound takes from a receiver's normals and views alone, the same toward
+/// every light (the product cut keeps it per gather cluster).
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Views {
+    /// A lobe with no specular part.
+    Diffuse,
+    /// A Phong lobe: the cone of its mirror directions, none where the mirror direction of the
+    /// axes is degenerate.
+    Phong(Option<Cone>),
+    /// A Ward lobe.
+    Ward {
+        /// Whether the normal and the view are single directions.
+        exact: bool,
+        /// Lower bound of cos theta_o, the view's cosine to the normal.
+        cos_o: f32,
+        /// Box of the unit view directions.
+        views: Aabb,
+    },
+}
+
+impl Views {
+    /// The views of `receiver`.
+    pub(super) fn of(receiver: &Receiver) -> Views {
+        let (normal, view) = (receiver.normal, receiver.view);
+        match receiver.material.lobe {
+            Lobe::None => Views::Diffuse,
+            Lobe::Phong { .. } => {
+                // The mirror direction of w_o about n turns by twice the normal's deviation
+                // and by the view direction's.
+                let (n, wo) = (normal.axis, view.axis);
+                let mirror = (2.0 * n.dot(wo) * n - wo).normalize_or_zero();
+                Views::Phong((mirror != Vec3::ZERO).then(|| Cone {
                     axis: mirror,
-                    half_angle: half,
-                },
-                toward,
-            );
-            diffuse + ks * ((exponent + 2.0) / (2.0 * PI) * cos_alpha.powf(exponent) * cos_i)
-        }
-        Lobe::Ward { ks, alpha } => {
-            // M_spec = ks exp(-tan^2 theta_h / a^2) sqrt(cos_i) / (4 pi a^2 sqrt(cos_o)).
-            let exact_view = receiver.normal.half_angle == 0.0 && receiver.view.half_angle == 0.0;
-            let view_angle = (angle_between(receiver.normal.axis, receiver.view.axis)
-                + receiver.normal.half_angle
-                + receiver.view.half_angle)
-                .min(PI);
-            let cos_o = if exact_view {
-                receiver.normal.axis.dot(receiver.view.axis)
-            } else {
-                view_angle.cos()
-            };
-            if cos_o <= 0.0 {
-                // The BRDF has no specular part for a view at or below the horizon; with cones
-                // of directions, a view that may be grazing has no finite bound.
-                return if exact_view { diffuse } else { Vec3::INFINITY };
+                    half_angle: (2.0 * normal.half_angle + view.half_angle).min(PI),
+                }))
             }
-            // Half vectors are sums of a unit w_i and a unit w_o: bound them by a box.
-            let views = if exact_view {
-                Aabb::point(receiver.view.axis)
-            } else {
-                cone_box(receiver.view)
-            };
-            let units = unit_box(toward);
-            let halves = Aabb {
-                min: units.min + views.min,
-                max: units.max + views.max,
-            };
-            let cos_h = cos_bound(receiver.normal, halves);
-            let lobe = if cos_h <= 0.0 {
-                0.0
-            } else {
-                let cos2 = cos_h * cos_h;
-                (-(1.0 - cos2) / (cos2 * alpha * alpha)).exp()
-            };
-            diffuse + ks * (lobe * cos_i.sqrt() / (4.0 * PI * alpha * alpha * cos_o.sqrt()))
+            Lobe::Ward { .. } => {
+                let exact = normal.half_angle == 0.0 && view.half_angle == 0.0;
+                let view_angle =
+                    (angle_between(normal.axis, view.axis) + normal.half_angle + view.half_angle)
+                        .min(PI);
+                Views::Ward {
+                    exact,
+                    cos_o: if exact {
+                        normal.axis.dot(view.axis)
+                    } else {
+                        view_angle.cos()
+                    },
+                    // Half vectors are sums of a unit w_i and a unit w_o: bound them by a box.
+                    views: if exact {
+                        Aabb::point(view.axis)
+                    } else {
+                        cone_box(view)
+                    },
+                }
+            }
         }
     }
+
+    /// [`material_bound`] of `receiver` (whose views these are, `normal` the frame of its
+    /// normals) over `toward`, given the cosine bounds over `toward` of its normals (`cos_i`)
+    /// and of its mirror directions (`cos_mirror`, read for a Phong lobe with a mirror cone
+    /// only).
+    pub(super) fn material_bound(
+        &self,
+        receiver: &Receiver,
+        normal: &ConeFrame,
+        toward: Aabb,
+        cos_i: f32,
+        cos_mirror: f32,
+    ) -> Vec3 {
+        if cos_i == 0.0 {
+            return Vec3::ZERO;
+        }
+        let diffuse = receiver.kd * (cos_i / PI);
+        match (&receiver.material.lobe, *self) {
+            (&Lobe::Phong { ks, exponent }, Views::Phong(mirror)) => match mirror {
+                None => diffuse + ks * ((exponent + 2.0) / (2.0 * PI) * cos_i),
+                Some(_) => {
+                    diffuse
+                        + ks * ((exponent + 2.0) / (2.0 * PI) * cos_mirror.powf(exponent) * cos_i)
+                }
+            },
+            (
+                &Lobe::Ward { ks, alpha },
+                Views::Ward {
+                    exact,
+                    cos_o,
+                    views,
+                },
+            ) => {
+                // M_spec = ks exp(-tan^2 theta_h / a^2) sqrt(cos_i) / (4 pi a^2 sqrt(cos_o)).
+                if cos_o <= 0.0 {
+                    // The BRDF has no specular part for a view at or below the horizon; with
+                    // cones of directions, a view that may be grazing has no finite bound.
+                    return if exact { diffuse } else { Vec3::INFINITY };
+                }
+                let units = unit_box(toward);
+                let halves = Aabb {
+                    min: units.min + views.min,
+                    max: units.max + views.max,
+                };
+                let cos_h = normal.cos_bound_box(halves);
+                let lobe = if cos_h <= 0.0 {
+                    0.0
+                } else {
+                    let cos2 = cos_h * cos_h;
+                    (-(1.0 - cos2) / (cos2 * alpha * alpha)).exp()
+                };
+                diffuse + ks * (lobe * cos_i.sqrt() / (4.0 * PI * alpha * alpha * cos_o.sqrt()))
+            }
+            _ => diffuse,
+        }
+    }
+}
+
+/// Whether the box `v` of directions holds the origin or is not finite: then its directions
+/// may be every direction, and a cosine bound over it is 1 ([`cos_bound`]).
+pub(super) fn covers_every_direction(v: Aabb) -> bool {
+    v.contains(Vec3::ZERO) || !v.min.is_finite() || !v.max.is_finite()
 }
 
 /// The cluster's error bound M_ub * G_ub * I (luminance): what the cut selection compares

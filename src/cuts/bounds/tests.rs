@@ -10,6 +10,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
 use super::*;
+use crate::cuts::gather_receiver::GatherReceiver;
 use crate::cuts::packed::PackedNode;
 use crate::cuts::point::PointReceiver;
 use crate::sampling::{Rng, Stream};
@@ -373,8 +374,12 @@ proptest! {
         let strength: f32 = gathers.iter().map(|p| p.3).sum();
         let lights: Vec<_> = (0..1 + g.0.below(5)).map(|_| light(&mut g, kind)).collect();
         let node = node_of(&lights);
-        let bound = strength * cluster_bound(kind, &receiver, &node);
+        let general = cluster_bound(kind, &receiver, &node);
+        let bound = strength * general;
         prop_assert!(!bound.is_nan() && bound >= 0.0);
+        // The product cut's bound over the packed node: the general bound's bits.
+        let packed = GatherReceiver::new(&receiver).bound(kind, &PackedNode::new(&node));
+        prop_assert_eq!(packed.to_bits(), general.to_bits(), "{:?} {:?}: packed {} against general {}", kind, material.lobe, packed, general);
         let mut exact = 0.0f64;
         for &(x, n, wo, s, kd) in &gathers {
             for l in &lights {
@@ -418,8 +423,11 @@ proptest! {
         let strength: f32 = points.iter().map(|p| p.2).sum();
         let lights: Vec<_> = (0..1 + g.0.below(5)).map(|_| light(&mut g, kind)).collect();
         let node = node_of(&lights);
-        let bound = strength * cluster_bound(kind, &receiver, &node);
+        let general = cluster_bound(kind, &receiver, &node);
+        let bound = strength * general;
         prop_assert!(!bound.is_nan() && bound >= 0.0);
+        let packed = GatherReceiver::new(&receiver).bound(kind, &PackedNode::new(&node));
+        prop_assert_eq!(packed.to_bits(), general.to_bits(), "{:?}: packed {} against general {}", kind, packed, general);
         let single = |&(x, _, s, sigma_s): &(Vec3, Vec3, f32, Vec3), g: &mut Gen| {
             let mut sum = 0.0f64;
             for l in &lights {
