@@ -256,6 +256,13 @@ pub fn cos_bound(axes: Cone, v: Aabb) -> f32 {
 
 /// Bounds, per component, of v / |v| over the box `v`: the box of the unit directions of
 /// its vectors.
+///
+/// In the frame of +e_i or -e_i the box needs no rotation: its i-th coordinate is the third
+/// axis (negated for -e_i) and the other two are the lateral ones, so that the largest i-th
+/// component is [`max_signed_cos`] of the box with e_i as its axis, and the smallest the
+/// negated one with -e_i. The three axes go in the lanes of one SIMD vector, each lane by the
+/// operations of `max_signed_cos` in its order (the same bits): the Ward lobe's bound takes
+/// this box for every cluster it bounds.
 pub fn unit_box(v: Aabb) -> Aabb {
     if covers_every_direction(v) {
         return Aabb {
@@ -263,25 +270,36 @@ pub fn unit_box(v: Aabb) -> Aabb {
             max: Vec3::ONE,
         };
     }
-    let mut out = Aabb {
-        min: Vec3::ZERO,
-        max: Vec3::ZERO,
+    let (lo, hi) = (v.min, v.max);
+    // Lane i: the lateral axes j = i + 1 and k = i + 2 (mod 3), the fourth lane unused.
+    let lateral = |c: Vec3, shift: usize| {
+        Vec4::new(c[shift % 3], c[(1 + shift) % 3], c[(2 + shift) % 3], 0.0)
     };
-    for i in 0..3 {
-        // In the frame of +e_i or -e_i the box needs no rotation: its i-th coordinate is the
-        // third axis (negated for -e_i) and the other two are the lateral ones, which
-        // `max_signed_cos` reads only through their magnitudes.
-        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-        let lateral = |z_lo: f32, z_hi: f32| {
-            max_signed_cos(
-                Vec3A::new(v.min[j], v.min[k], z_lo),
-                Vec3A::new(v.max[j], v.max[k], z_hi),
-            )
-        };
-        out.max[i] = lateral(v.min[i], v.max[i]);
-        out.min[i] = -lateral(-v.max[i], -v.min[i]);
+    let (lx, hx) = (lateral(lo, 1), lateral(hi, 1));
+    let (ly, hy) = (lateral(lo, 2), lateral(hi, 2));
+    let zero = Vec4::ZERO;
+    // Per lateral axis the smallest |x| over the box (0 where it holds 0) and the largest.
+    let (min_x, max_x) = (lx.max(-hx).max(zero), lx.abs().max(hx.abs()));
+    let (min_y, max_y) = (ly.max(-hy).max(zero), ly.abs().max(hy.abs()));
+    let cos = |z: Vec4| {
+        let positive = z.cmpgt(zero);
+        let (x, y) = (
+            Vec4::select(positive, min_x, max_x),
+            Vec4::select(positive, min_y, max_y),
+        );
+        let len = (z * z + (x * x + y * y)).sqrt();
+        Vec4::select(
+            len.cmpgt(zero),
+            (z / len).clamp(-Vec4::ONE, Vec4::ONE),
+            Vec4::ONE,
+        )
+    };
+    let largest = cos(hi.extend(0.0));
+    let smallest = -cos((-lo).extend(0.0));
+    Aabb {
+        min: smallest.truncate(),
+        max: largest.truncate(),
     }
-    out
 }
 
 /// Bounds, per component, of the unit vectors of a cone.

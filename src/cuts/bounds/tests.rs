@@ -249,6 +249,18 @@ proptest! {
         let mut g = Gen::new(seed);
         let v = g.boxed();
         let u = unit_box(v);
+        // The SIMD lanes give the bits of `max_signed_cos` axis by axis.
+        if !covers_every_direction(v) {
+            for i in 0..3 {
+                let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+                let lateral = |z_lo: f32, z_hi: f32| max_signed_cos(
+                    Vec3A::new(v.min[j], v.min[k], z_lo),
+                    Vec3A::new(v.max[j], v.max[k], z_hi),
+                );
+                prop_assert_eq!(u.max[i].to_bits(), lateral(v.min[i], v.max[i]).to_bits(), "box {:?}", v);
+                prop_assert_eq!(u.min[i].to_bits(), (-lateral(-v.max[i], -v.min[i])).to_bits(), "box {:?}", v);
+            }
+        }
         prop_assert!(!u.min.is_nan() && !u.max.is_nan());
         for _ in 0..8 {
             let w = g.inside(v);
