@@ -12,7 +12,7 @@ use super::bounds::{ConeFrame, Receiver, cos_bounds4, unit_box};
 use super::packed::PackedNode;
 use crate::color::luminance;
 use crate::lighttree::LightKind;
-use crate::math::{Aabb, Cone};
+use crate::math::{Aabb, Cone, exp_or_zero};
 use crate::scene::{Lobe, Material};
 
 /// A shading point as the cut's bounds see it.
@@ -242,7 +242,7 @@ impl<'a> PointReceiver<'a> {
                         0.0
                     } else {
                         let cos2 = cos_h * cos_h;
-                        (-(1.0 - cos2) / (cos2 * alpha * alpha)).exp()
+                        exp_or_zero(-(1.0 - cos2) / (cos2 * alpha * alpha))
                     };
                     diffuse + Vec3A::from(ks) * (lobe * cos_i.sqrt() * scale)
                 }

@@ -5,6 +5,8 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
+use crate::math::exp_or_zero;
+
 /// The glossy part of a material, on top of its diffuse part.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Lobe {
@@ -94,7 +96,7 @@ impl Material {
                 let cos2 = cos_h * cos_h;
                 let tan2 = (1.0 - cos2) / cos2;
                 let a2 = alpha * alpha;
-                let spec = (-tan2 / a2).exp() / (4.0 * PI * a2 * (cos_i * cos_o).sqrt());
+                let spec = exp_or_zero(-tan2 / a2) / (4.0 * PI * a2 * (cos_i * cos_o).sqrt());
                 diffuse + ks * spec
             }
         }

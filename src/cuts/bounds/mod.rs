@@ -12,7 +12,7 @@ use glam::{Mat3A, Mat4, Vec2, Vec3, Vec3A, Vec4};
 
 use crate::color::luminance;
 use crate::lighttree::{LightKind, Node};
-use crate::math::{Aabb, Cone, angle_between};
+use crate::math::{Aabb, Cone, angle_between, exp_or_zero};
 use crate::scene::{Lobe, Material};
 
 /// What receives light: points in `bbox`, with unit normals in `normal` and unit directions
@@ -513,7 +513,7 @@ impl Views {
                     0.0
                 } else {
                     let cos2 = cos_h * cos_h;
-                    (-(1.0 - cos2) / (cos2 * alpha * alpha)).exp()
+                    exp_or_zero(-(1.0 - cos2) / (cos2 * alpha * alpha))
                 };
                 diffuse + ks * (lobe * cos_i.sqrt() / (4.0 * PI * alpha * alpha * cos_o.sqrt()))
             }
