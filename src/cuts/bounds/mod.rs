@@ -303,7 +303,7 @@ pub fn unit_box(v: Aabb) -> Aabb {
 }
 
 /// Bounds, per component, of the unit vectors of a cone.
-pub(super) fn cone_box(c: Cone) -> Aabb {
+fn cone_box(c: Cone) -> Aabb {
     let mut out = Aabb {
         min: Vec3::ZERO,
         max: Vec3::ZERO,
