@@ -228,8 +228,8 @@ fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
 }
 
 /// Selects a cut through the product of the pixel's gather trees `gather` and the light
-/// trees `lights` (packed over the whole shutter) and returns its estimate of the pixel's reflected radiance (strengths
-/// included). Refinement stops when every pair's bound is at most `settings.threshold` times
+/// trees `lights` (packed over the whole shutter) and returns its estimate of the pixel's
+/// reflected radiance (strengths included). Refinement stops when every pair's bound is at most `settings.threshold` times
 /// the estimate plus `direct` (the luminance the pixel has besides reflected light).
 /// `set_of(point)` is the light trees' representative set a gather point uses;
 /// `term(point, kind, light)` gives M * G between gather point `point` and one light, the
@@ -389,9 +389,8 @@ pub fn select_product_cut<'g>(
                     .as_ref()
                     .expect("a bounded pair's gather cluster has its view")
                     .normals();
-                let normals = *normals;
                 let children: [(u32, (u32, u32)); 2] =
-                    if split_light(packed.kind(), gn, &normals, volume, ln) {
+                    if split_light(packed.kind(), gn, normals, volume, ln) {
                         let [a, b] = ln.children;
                         [
                             (parent.gather, (a, 2 * ln.pair)),

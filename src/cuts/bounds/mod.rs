@@ -140,10 +140,18 @@ impl ConeFrame {
         if covers_every_direction(v) {
             return 1.0;
         }
+        let (mid, half, eps) = self.box_in_frame(&self.abs_rotation(), v);
+        self.cos_bound(mid, half, eps)
+    }
+
+    /// The box `v` in this frame as [`cos_bound`](Self::cos_bound) takes it: its centre
+    /// rotated, its half-extent rotated by `abs` ([`abs_rotation`](Self::abs_rotation),
+    /// passed in by a caller that keeps it), and the rotation's rounding allowance.
+    pub fn box_in_frame(&self, abs: &Mat3A, v: Aabb) -> (Vec3A, Vec3A, f32) {
         let (c, h) = (v.centre(), (v.max - v.min) * 0.5);
-        self.cos_bound(
+        (
             self.rotate(c.into()),
-            self.rotate_half(h.into()),
+            *abs * Vec3A::from(h),
             rotation_eps(v),
         )
     }
@@ -218,7 +226,7 @@ pub fn cos_bounds4(
 
 /// The rounding error of rotating the box `v`: a few float ulps of its largest coordinate, so
 /// that a vector exactly at 90 degrees is never rotated to just below the horizon.
-pub(super) fn rotation_eps(v: Aabb) -> f32 {
+fn rotation_eps(v: Aabb) -> f32 {
     v.min.abs().max(v.max.abs()).max_element() * 8.0 * f32::EPSILON
 }
 
@@ -536,12 +544,14 @@ pub fn cluster_bound(kind: LightKind, receiver: &Receiver, node: &Node) -> f32 {
         return 0.0;
     }
     let m = material_bound(receiver, toward_lights(kind, receiver, node));
+    weighted_bound(m, node.intensity, g)
+}
+
+/// The bound luminance(M I) G from the bounds `m` of M and `g` of G and the cluster's
+/// intensity; 0 when nothing can contribute.
+pub(super) fn weighted_bound(m: Vec3, intensity: Vec3, g: f32) -> f32 {
     // A channel without intensity contributes nothing, even where M has no finite bound.
-    let mi = Vec3::select(
-        node.intensity.cmpgt(Vec3::ZERO),
-        m * node.intensity,
-        Vec3::ZERO,
-    );
+    let mi = Vec3::select(intensity.cmpgt(Vec3::ZERO), m * intensity, Vec3::ZERO);
     if mi.max_element() == 0.0 {
         return 0.0;
     }
