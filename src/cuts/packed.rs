@@ -4,6 +4,7 @@
 //! frame), next to its intensity and children, so that a node's bound reads one record.
 
 use glam::Vec3A;
+use rayon::prelude::*;
 
 use super::bounds::ConeFrame;
 use crate::lighttree::{LightKind, LightTree, LightTrees, Node};
@@ -130,8 +131,10 @@ impl<'a> PackedTree<'a> {
                 ..PackedNode::new(&node)
             }
         };
+        // In parallel: packing Grand Central's 286,930 nodes (55 MB, most of it the page
+        // faults of fresh memory) is a fixed cost of every tile of a render.
         let pairs = order
-            .iter()
+            .par_iter()
             .map(|&c| {
                 let [a, b] = tree.nodes[c as usize]
                     .children

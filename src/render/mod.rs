@@ -273,7 +273,9 @@ pub fn render_observed(
         // Decided once, not per pixel: finding a moving vertex scans the geometry.
         motion: prepared.scene.view.shutter_open() && prepared.scene.geometry.moves(),
     };
-    let integrator = integrator(prepared, options);
+    // In the pool: building an integrator may use threads (the packed light trees), never
+    // more than the render's.
+    let integrator = pool.install(|| integrator(prepared, options));
 
     let (start, start_ticks) = (Instant::now(), ticks());
     let chunks: Vec<Chunk> = pool.install(|| {
@@ -377,7 +379,7 @@ pub fn render_observed(
 fn integrator<'a>(
     prepared: &'a Prepared,
     options: &RenderOptions,
-) -> Box<dyn PixelIntegrator + 'a> {
+) -> Box<dyn PixelIntegrator + Send + 'a> {
     let seed = options.seed;
     match options.integrator {
         MethodSettings::Brute => Box::new(PerPoint(Brute {

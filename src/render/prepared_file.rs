@@ -29,7 +29,7 @@
 //! round trip is exact), and it is actively maintained; bincode, the usual alternative, is
 //! no longer maintained (its last release is a compile error).
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::Path;
 
 use glam::{Vec2, Vec3};
@@ -196,11 +196,29 @@ impl PreparedFile {
                 format_bytes(size as f64)
             )));
         }
-        let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-        let (header, payload) = decode_header(path, &bytes, &again)?;
+        let cannot_read = |e: std::io::Error| bad(format!("cannot read: {e}"));
+        let mut file = std::fs::File::open(path).map_err(cannot_read)?;
+        let (header, header_end) = read_header(path, &mut file, size, &again)?;
         let inputs = header.fingerprint.paths(scene_path);
-        let now = Fingerprint::of_files(scene_path, &inputs)?;
-        if let Some(what) = header.fingerprint.difference(&now) {
+        // A tile pays this load again for every tile of a frame, so what does not depend
+        // on what runs beside it: the scene's files (Grand Central's 42 MB OBJ, about 0.035
+        // s) are hashed while the payload is read (55 MB, about 0.06 s), and the payload's
+        // own hash (about 0.035 s) taken while it is decoded (about 0.08 s). Their verdicts
+        // are read in the order the checks had when they ran one after another, so that a
+        // stale file is called stale even where it also fails to decode.
+        let mut payload = Vec::with_capacity(size.saturating_sub(header_end) as usize);
+        let (now, read) = std::thread::scope(|s| {
+            let hashing = s.spawn(|| Fingerprint::of_files(scene_path, &inputs));
+            let read = file.read_to_end(&mut payload).map_err(cannot_read);
+            (rejoin(hashing), read)
+        });
+        read?;
+        let (checksum, decoded) = std::thread::scope(|s| {
+            let summing = s.spawn(|| <[u8; 32]>::from(Sha256::digest(&payload)));
+            let decoded = postcard::from_bytes::<Payload>(&payload);
+            (rejoin(summing), decoded)
+        });
+        if let Some(what) = header.fingerprint.difference(&now?) {
             return Err(bad(format!(
                 "stale or foreign: made from other files than {} ({what}): {again}",
                 scene_path.display()
@@ -213,7 +231,7 @@ impl PreparedFile {
                 header.payload_bytes
             )));
         }
-        if <[u8; 32]>::from(Sha256::digest(payload)) != header.payload_sha256 {
+        if checksum != header.payload_sha256 {
             return Err(bad("damaged: the payload's checksum does not match".into()));
         }
         let Payload {
@@ -223,8 +241,7 @@ impl PreparedFile {
             origins,
             indirect,
             trees,
-        } = postcard::from_bytes(payload)
-            .map_err(|e| bad(format!("cannot decode the prepared scene: {e}")))?;
+        } = decoded.map_err(|e| bad(format!("cannot decode the prepared scene: {e}")))?;
         let counts = lights.counts();
         if counts.as_array().map(|&n| n as u64) != header.lights {
             return Err(bad("the light counts differ from its header's".into()));
@@ -282,33 +299,45 @@ impl PreparedFile {
     }
 }
 
-/// Decodes and checks the header at the start of `bytes` (a prepared scene's file) read from
-/// `path`: the magic, the format version and the build's layout (`again`: what to do about
-/// a mismatch); with the bytes after it.
-fn decode_header<'b>(
+/// What a scoped thread returned; its panic, if it panicked, goes on in this thread.
+fn rejoin<T>(thread: std::thread::ScopedJoinHandle<'_, T>) -> T {
+    thread
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+}
+
+/// Reads and checks the header at the start of `file` (a prepared scene's, `size` bytes, read
+/// from `path`): the magic, the format version and the build's layout (`again`: what to do
+/// about a mismatch); with the offset of the payload that follows it.
+fn read_header(
     path: &Path,
-    bytes: &'b [u8],
+    file: &mut impl Read,
+    size: u64,
     again: &str,
-) -> Result<(PreparedHeader, &'b [u8])> {
+) -> Result<(PreparedHeader, u64)> {
     let bad = |message: String| Error::file(path, message);
-    if bytes.len() < 20 || bytes[..8] != MAGIC {
+    let mut prefix = [0; 20];
+    if size < 20 || file.read_exact(&mut prefix).is_err() || prefix[..8] != MAGIC {
         return Err(bad(
             "not a prepared scene (lightcuts prepare writes them)".into()
         ));
     }
-    let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+    let version = u32::from_le_bytes(prefix[8..12].try_into().expect("4 bytes"));
     if version != FORMAT_VERSION {
         return Err(bad(format!(
             "prepared-scene format {version}; this lightcuts reads format {FORMAT_VERSION}: {again}"
         )));
     }
-    let header_len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
-    let rest = &bytes[20..];
-    if header_len > rest.len() as u64 {
+    let header_len = u64::from_le_bytes(prefix[12..20].try_into().expect("8 bytes"));
+    let mut header_bytes = Vec::new();
+    let read = file
+        .take(header_len)
+        .read_to_end(&mut header_bytes)
+        .map_err(|e| bad(format!("cannot read: {e}")))?;
+    if header_len > size - 20 || (read as u64) < header_len {
         return Err(bad("truncated: the header is cut short".into()));
     }
-    let (header_bytes, payload) = rest.split_at(header_len as usize);
-    let header: PreparedHeader = postcard::from_bytes(header_bytes)
+    let header: PreparedHeader = postcard::from_bytes(&header_bytes)
         .map_err(|e| bad(format!("cannot decode the header: {e}")))?;
     if header.layout != layout_probe() {
         return Err(bad(format!(
@@ -319,7 +348,7 @@ fn decode_header<'b>(
     if header.fingerprint.files.is_empty() {
         return Err(bad("names no scene file".into()));
     }
-    Ok((header, payload))
+    Ok((header, 20 + header_len))
 }
 
 /// Checks what the renderers index by in a decoded scene (textures and maps check their
