@@ -19,7 +19,7 @@ use glam::{Affine3A, Quat, Vec2, Vec3};
 
 use super::mesh::{Mat, Mesh, Mtl};
 use super::objects;
-use super::scene_file::SceneSpec;
+use super::scene_file::{SceneSpec, portal_of};
 use super::{Built, Detail, Lights, scaled};
 
 /// Lights at scale 1: the paper's Grand Central.
@@ -219,6 +219,12 @@ pub(super) fn build(scale: f64) -> Built {
             lights: lights(scale),
             environment: None,
             sun: Some((SUN, 2.5, SUN_SCALE)),
+            portals: exterior_walls()
+                .iter()
+                .flat_map(|(origin, u, _, holes)| {
+                    holes.iter().map(|&h| portal_of(*origin, (*u, Vec3::Y), h))
+                })
+                .collect(),
             max_bounces: 3,
             clamp: 0.01,
         },
@@ -331,16 +337,43 @@ fn shell(mesh: &mut Mesh, k: &Materials, d: Detail) {
             m.sector(k.stone, w, (0.0, PI), nu, nv)
         });
     }
-    // The exterior, facing out, with the same openings (its coordinates start at -WALL).
-    let (lo, hi) = (
-        Vec3::new(-l - t, -t, -w - t),
-        Vec3::new(l + t, h + w + t, w + t),
-    );
-    let size = hi - lo;
-    let (long, short) = (Vec2::new(size.x, size.y), Vec2::new(size.z, size.y));
+    // The exterior, facing out, with the same openings.
     let coarse = 4.0 * cell;
     let ex = k.exterior;
-    let outside = [
+    for (origin, u, size, holes) in &exterior_walls() {
+        mesh.wall(ex, *origin, (*u, Vec3::Y), *size, holes, coarse);
+    }
+    let (lo, hi) = exterior_box();
+    let size = hi - lo;
+    mesh.plane(ex, lo, Vec3::X * size.x, Vec3::Z * size.z, 1, 1);
+    mesh.plane(
+        ex,
+        Vec3::new(lo.x, hi.y, lo.z),
+        Vec3::Z * size.z,
+        Vec3::X * size.x,
+        1,
+        1,
+    );
+}
+
+/// The black box round the hall, WALL outside its walls and over its vault.
+fn exterior_box() -> (Vec3, Vec3) {
+    let (l, w, h, t) = (HALF_LENGTH, HALF_WIDTH, SPRING, WALL);
+    (
+        Vec3::new(-l - t, -t, -w - t),
+        Vec3::new(l + t, h + w + t, w + t),
+    )
+}
+
+/// The exterior box's four walls, facing out, each (origin, u, size, openings) with v = +y
+/// and its coordinates starting WALL below and beyond the interior's: the same openings as
+/// the interior walls', where the reveals end.
+fn exterior_walls() -> [(Vec3, Vec3, Vec2, Vec<[f32; 4]>); 4] {
+    let t = WALL;
+    let (lo, hi) = exterior_box();
+    let size = hi - lo;
+    let (long, short) = (Vec2::new(size.x, size.y), Vec2::new(size.z, size.y));
+    [
         (
             Vec3::new(hi.x, lo.y, lo.z),
             -Vec3::X,
@@ -360,19 +393,7 @@ fn shell(mesh: &mut Mesh, k: &Materials, d: Detail) {
             short,
             end_windows(hi.z, -1.0, t),
         ),
-    ];
-    for (origin, u, size, holes) in &outside {
-        mesh.wall(ex, *origin, (*u, Vec3::Y), *size, holes, coarse);
-    }
-    mesh.plane(ex, lo, Vec3::X * size.x, Vec3::Z * size.z, 1, 1);
-    mesh.plane(
-        ex,
-        Vec3::new(lo.x, hi.y, lo.z),
-        Vec3::Z * size.z,
-        Vec3::X * size.x,
-        1,
-        1,
-    );
+    ]
 }
 
 /// The barrel vault, its ribs over the bay boundaries, the side arches over the windows and

@@ -16,7 +16,7 @@ use glam::{Affine3A, Quat, Vec2, Vec3};
 
 use super::mesh::{Mat, Mesh, Mtl};
 use super::objects;
-use super::scene_file::SceneSpec;
+use super::scene_file::{SceneSpec, portal_of};
 use super::{Built, Detail, Lights, scaled};
 use crate::sampling::{Rng, Stream};
 
@@ -174,12 +174,25 @@ pub(super) fn build(scale: f64) -> Built {
             lights,
             environment: None,
             sun: Some((SUN, 3.0, SUN_SCALE)),
+            portals: vec![portal_of(outer_back(), (Vec3::X, Vec3::Y), outer_opening())],
             max_bounces: 3,
             clamp: 0.01,
         },
         environment: None,
         fixtures: FIXTURES.len(),
     }
+}
+
+/// The origin of the exterior shell's back face, whose coordinates run along +x and +y.
+fn outer_back() -> Vec3 {
+    Vec3::new(-WALL, -WALL, DEPTH + WALL)
+}
+
+/// The window's opening in the exterior shell's back face: the window's, in the face's
+/// coordinates (which start WALL beyond the room's).
+fn outer_opening() -> [f32; 4] {
+    let [x0, y0, x1, y1] = WINDOW;
+    [x0 + WALL, y0 + WALL, x1 + WALL, y1 + WALL]
 }
 
 /// Floor, ceiling, the four walls (the back one with the window), the black exterior shell,
@@ -235,14 +248,12 @@ fn room(mesh: &mut Mesh, k: &Materials, d: Detail) {
         &[],
         coarse,
     );
-    let opening = [x0 + t, y0 + t, x1 + t, y1 + t];
-    let outer_back = Vec3::new(lo.x, lo.y, hi.z);
     mesh.wall(
         ex,
-        outer_back,
+        outer_back(),
         (Vec3::X, Vec3::Y),
         outer_front,
-        &[opening],
+        &[outer_opening()],
         coarse,
     );
     mesh.plane(ex, lo, Vec3::X * size.x, Vec3::Z * size.z, 1, 1);

@@ -1,6 +1,6 @@
 //! The scene.toml of a generated scene: camera, the light counts of [`Lights`], sun and sky or
-//! environment map, indirect light, and a `[[material]]` section for each Ward material
-//! (which MTL cannot describe).
+//! environment map, the portals they shine through, indirect light, and a `[[material]]`
+//! section for each Ward material (which MTL cannot describe).
 
 use glam::Vec3;
 
@@ -29,10 +29,21 @@ pub struct SceneSpec {
     /// `[sun]`: direction toward the sun, turbidity and intensity scale, when `lights.sun`
     /// is 1.
     pub sun: Option<(Vec3, f32, f32)>,
+    /// `[[portal]]`: the openings of a closed exterior through which the sun and sky get in,
+    /// each its corner and two edges (none for a scene open to the sky).
+    pub portals: Vec<[Vec3; 3]>,
     /// `[indirect] max_bounces`.
     pub max_bounces: u32,
     /// `[indirect] clamp`, a fraction of the scene's diagonal.
     pub clamp: f32,
+}
+
+/// The portal of the opening `hole` ([s0, t0, s1, t1]) of a wall whose coordinates run along
+/// `u` and `v` from `origin` (as [`Mesh::wall`](super::mesh::Mesh::wall) cuts it): its
+/// corner and edges.
+pub fn portal_of(origin: Vec3, (u, v): (Vec3, Vec3), hole: [f32; 4]) -> [Vec3; 3] {
+    let [s0, t0, s1, t1] = hole;
+    [origin + s0 * u + t0 * v, (s1 - s0) * u, (t1 - t0) * v]
 }
 
 /// `v` as a TOML array of floats.
@@ -88,6 +99,17 @@ impl SceneSpec {
                  intensity_scale = {intensity_scale:?}\nsky_lights = {}\n",
                 array(direction),
                 l.sky
+            ));
+        }
+        if !self.portals.is_empty() {
+            w("\n# The exterior's openings: the sun and sky get in only through them.\n".into());
+        }
+        for [corner, u, v] in &self.portals {
+            w(format!(
+                "[[portal]]\ncorner = {}\nu = {}\nv = {}\n",
+                array(*corner),
+                array(*u),
+                array(*v)
             ));
         }
         w(format!(

@@ -286,6 +286,7 @@ pub(super) fn build(scale: f64) -> Built {
             lights: lights(scale),
             environment: Some((ENVIRONMENT_FILE.into(), 1.0)),
             sun: None,
+            portals: Vec::new(),
             max_bounces: 3,
             clamp: 0.01,
         },

@@ -62,7 +62,7 @@ use crate::embree::{OcclusionTime, Tracing, ticks};
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelSamples, Tile, Tiling};
 use crate::sampling::{Rng, Stream};
-use crate::scene::{Camera, Medium, MethodSettings, Placement};
+use crate::scene::{Camera, Medium, MethodSettings, Placement, Portal};
 
 /// Which pixels to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -468,6 +468,7 @@ fn integrator<'a>(
 /// sigma_s / (4 pi) (see [`ShadingPoint::in_medium`]).
 fn scattering_points<'a>(
     medium: &'a Medium,
+    portals: &'a [Portal],
     eye: &SensorSample,
     tmax: f32,
     seed: u64,
@@ -499,7 +500,7 @@ fn scattering_points<'a>(
         let p = eye.ray.origin + eye.ray.dir * (t0 + t);
         let tint = (-sigma_t * t).exp();
         points.push(GatherPoint {
-            sp: ShadingPoint::in_medium(p, eye.ray.dir, eye.ray.time, tint, medium),
+            sp: ShadingPoint::in_medium(p, eye.ray.dir, eye.ray.time, tint, medium, portals),
             strength: eye.weight * weight / n as f32,
             sample: eye.sample,
             // Spread over the light trees' representative sets, by pixel, eye ray and point:
@@ -554,7 +555,8 @@ fn pixel<'a>(
         if let Some(m) = medium {
             let tmax = hit.map_or(f32::INFINITY, |h| h.t);
             let before = points.len();
-            scattering_points(m, &eye, tmax, seed, index, points);
+            let portals = &prepared.scene.portals;
+            scattering_points(m, portals, &eye, tmax, seed, index, points);
             counters.shading_points += (points.len() - before) as u64;
         }
         match hit {

@@ -46,15 +46,15 @@ use crate::limits::{
 use crate::math::Aabb;
 use crate::scene::{
     Environment, EnvironmentLight, Film, Fingerprint, Geometry, IndirectSettings, LatLong, Lens,
-    Lobe, Material, Medium, Placement, Scene, Settings, Texture, View,
+    Lobe, Material, Medium, Placement, Portal, Scene, Settings, Texture, View,
 };
 
 /// The first eight bytes of a prepared-scene file.
 pub const MAGIC: [u8; 8] = *b"lcprep\n\0";
 
 /// The version of the layout above and of the header; raised whenever either changes (2:
-/// the pilot; 3: the scene; 4: no pilot, the tiles being interleaved rows).
-pub const FORMAT_VERSION: u32 = 4;
+/// the pilot; 3: the scene; 4: no pilot, the tiles being interleaved rows; 5: portals).
+pub const FORMAT_VERSION: u32 = 5;
 
 /// What a prepared-scene file says about itself, checked before its payload is read.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -381,6 +381,16 @@ fn check_scene(scene: &Scene) -> Result<(), String> {
             v % n.max(1)
         ));
     }
+    // A portal of NaNs would admit no ray: every distant light black, silently.
+    if let Some(i) = scene
+        .portals
+        .iter()
+        .position(|p| ![p.corner, p.u, p.v].iter().all(placed) || p.u.cross(p.v) == Vec3::ZERO)
+    {
+        return Err(format!(
+            "portal {i} is not finite, beyond {MAX_COORDINATE:e} or without area"
+        ));
+    }
     if let Some(m) = scene.medium
         && !(1..=MAX_MEDIUM_GATHER_POINTS).contains(&m.gather_points)
     {
@@ -567,6 +577,11 @@ fn probe_scene(lights: &LightSet) -> Scene {
             gather_points: 4,
             placement: Placement::Transmittance,
         }),
+        portals: vec![Portal {
+            corner: Vec3::ZERO,
+            u: Vec3::X,
+            v: Vec3::Y,
+        }],
         warnings: vec!["probe".into()],
         inputs: vec!["probe.toml".into()],
     }

@@ -8,7 +8,9 @@ use crate::cuts::{PointReceiver, Term};
 use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
 use crate::lighttree::LightKind;
-use crate::scene::{ISOTROPIC_PHASE, Material, Medium, Scene, VOLUME_MATERIAL};
+use crate::scene::{
+    ISOTROPIC_PHASE, Material, Medium, Portal, Scene, VOLUME_MATERIAL, may_reach_infinity,
+};
 
 /// A point being shaded.
 #[derive(Clone, Copy, Debug)]
@@ -37,6 +39,9 @@ pub struct ShadingPoint<'a> {
     /// The medium, if the scene has one: every shadow ray is attenuated by its
     /// transmittance.
     pub medium: Option<&'a Medium>,
+    /// The scene's portals ([`Portal`]): a directional light whose shadow ray passes through
+    /// none of them is blocked without tracing it. Empty: every such ray is traced.
+    pub portals: &'a [Portal],
     /// Whether this is a scattering point in the medium rather than a surface point. Its M
     /// is sigma_s times the isotropic phase function, with no cosine (see
     /// [`ShadingPoint::in_medium`]).
@@ -84,6 +89,7 @@ impl<'a> ShadingPoint<'a> {
             time: ray.time,
             tint,
             medium,
+            portals: &scene.portals,
             volume: false,
         }
     }
@@ -102,6 +108,7 @@ impl<'a> ShadingPoint<'a> {
         time: f32,
         tint: Vec3,
         medium: &'a Medium,
+        portals: &'a [Portal],
     ) -> ShadingPoint<'a> {
         ShadingPoint {
             p,
@@ -114,6 +121,7 @@ impl<'a> ShadingPoint<'a> {
             time,
             tint,
             medium: Some(medium),
+            portals,
             volume: true,
         }
     }
@@ -242,14 +250,20 @@ impl<'a> ShadingPoint<'a> {
         })
     }
 
-    /// M * G of a directional light (G = 1), and the shadow ray toward it.
+    /// M * G of a directional light (G = 1), and the shadow ray toward it; none where M * G
+    /// is zero or the ray passes through none of the scene's portals (then it is blocked:
+    /// no ray need be traced to know).
     pub fn directional(&self, light: &DirectionalLight) -> Option<LightTerm> {
         let wi = -light.direction;
         let mg = self.material_term(wi) * self.attenuation(wi, f32::INFINITY);
-        nonzero(mg).then(|| LightTerm {
+        if !nonzero(mg) {
+            return None;
+        }
+        let ray = ShadowRay::to_direction(self.p, self.n, wi).at_time(self.time);
+        may_reach_infinity(self.portals, ray.origin(), wi).then_some(LightTerm {
             mg,
             clamped: Vec3::ZERO,
-            ray: ShadowRay::to_direction(self.p, self.n, wi).at_time(self.time),
+            ray,
         })
     }
 }

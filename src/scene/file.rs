@@ -30,6 +30,9 @@ pub struct SceneFile {
     /// `[area_lights]`.
     #[serde(default)]
     pub area_lights: AreaLightsSection,
+    /// `[[portal]]`, any number.
+    #[serde(default)]
+    pub portal: Vec<Spanned<PortalSection>>,
     /// `[environment]`.
     pub environment: Option<Spanned<EnvironmentSection>>,
     /// `[sun]`.
@@ -218,6 +221,18 @@ pub enum LightSection {
         /// Irradiance on a surface facing the light, W/m^2 per channel.
         intensity: [f32; 3],
     },
+}
+
+/// `[[portal]]`: an opening through which light from infinitely far away gets in.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PortalSection {
+    /// One corner.
+    pub corner: Spanned<Triple>,
+    /// The edge from the corner along one side.
+    pub u: Spanned<Triple>,
+    /// The edge from the corner along the other side.
+    pub v: Spanned<Triple>,
 }
 
 /// `[area_lights]`.

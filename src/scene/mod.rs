@@ -12,6 +12,7 @@ mod load;
 mod material;
 mod medium;
 mod obj;
+mod portal;
 mod settings;
 mod sky;
 mod texels;
@@ -33,6 +34,7 @@ pub use light::{
 };
 pub use material::{Lobe, Material};
 pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
+pub use portal::{Portal, may_reach_infinity};
 pub use settings::{
     CutSettings, DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, IndirectSettings, Method,
     MethodSettings, Origin, Settings,
@@ -117,6 +119,8 @@ pub struct Scene {
     pub indirect: IndirectSettings,
     /// `[medium]`, if it has a non-zero coefficient (a medium of zeros is no medium).
     pub medium: Option<Medium>,
+    /// `[[portal]]`: where light from infinitely far away gets in (none: everywhere).
+    pub portals: Vec<Portal>,
     /// What the scene asks for that will not show, each naming its file (and line): MTL keys
     /// lightcuts does not read, a scene without lights. For the user; nothing depends on them.
     pub warnings: Vec<String>,

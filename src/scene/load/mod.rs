@@ -16,7 +16,9 @@ use crate::color::luminance;
 use crate::error::{Error, Result};
 use crate::limits::{MAX_INTENSITY_TIMES_DIAGONAL_SQUARED, MAX_TOTAL_INTENSITY};
 use meshes::{MaterialOrigin, Meshes, meshes};
-use sections::{environment, film, indirect, medium_from_section, point_lights, sun_and_sky, view};
+use sections::{
+    environment, film, indirect, medium_from_section, point_lights, portals, sun_and_sky, view,
+};
 
 /// The scene file being read: where an error points to.
 pub(super) struct Source<'a> {
@@ -136,6 +138,8 @@ impl Scene {
             Some(m) => medium_from_section(m, &geometry, &at)?,
         };
 
+        let portals = portals(&src, &file.portal)?;
+
         let area_samples = &file.area_lights.samples;
         if let Some(why) = too_many_lights("[area_lights] samples", *area_samples.get_ref() as u64)
         {
@@ -165,6 +169,7 @@ impl Scene {
             sun,
             indirect,
             medium,
+            portals,
             warnings,
             inputs,
         };

@@ -1,5 +1,5 @@
 //! The scene file's other sections, each checked on its own: `[film]`, `[camera]`,
-//! `[[light]]`, `[environment]`, `[sun]`, `[indirect]` and `[medium]`.
+//! `[[light]]`, `[environment]`, `[sun]`, `[indirect]`, `[medium]` and `[[portal]]`.
 
 use std::path::Path;
 
@@ -11,12 +11,12 @@ use crate::limits::{MAX_BOUNCES, MAX_COORDINATE, MAX_MEDIUM_GATHER_POINTS};
 use crate::math::Aabb;
 use crate::scene::file::{
     CameraSection, EnvironmentSection, FilmSection, IndirectSection, LightSection, MediumSection,
-    SunSection, Triple,
+    PortalSection, SunSection, Triple,
 };
 use crate::scene::{
     Camera, DirectionalLight, Environment, EnvironmentLight, Film, Geometry, IndirectSettings,
-    LatLong, Lens, LightSet, Medium, OmniLight, OrientedLight, SKY_MAP_SAMPLES, SKY_MAP_WIDTH, Sky,
-    TURBIDITY_RANGE, View,
+    LatLong, Lens, LightSet, Medium, OmniLight, OrientedLight, Portal, SKY_MAP_SAMPLES,
+    SKY_MAP_WIDTH, Sky, TURBIDITY_RANGE, View,
 };
 
 /// `[film]` checked.
@@ -200,6 +200,50 @@ pub(super) fn environment(
         map: Environment::new(map, scale, rotate),
         lights,
     })
+}
+
+/// The `[[portal]]` sections: finite corners and edges within the coordinate limit, the
+/// edges not along one line (a portal with no area would block every distant light).
+pub(super) fn portals(
+    src: &Source,
+    sections: &[toml::Spanned<PortalSection>],
+) -> Result<Vec<Portal>> {
+    sections
+        .iter()
+        .map(|section| {
+            let s = section.get_ref();
+            let mut vectors = [Vec3::ZERO; 3];
+            for (slot, (key, value)) in
+                vectors
+                    .iter_mut()
+                    .zip([("corner", &s.corner), ("u", &s.u), ("v", &s.v)])
+            {
+                let v = &value.get_ref().0;
+                let why = if v.iter().all(|x| x.is_finite()) {
+                    beyond_coordinate_limit(v)
+                } else {
+                    Some("must be finite".to_string())
+                };
+                if let Some(why) = why {
+                    return Err(src.at(value.span(), format!("[[portal]] {key}: {why}")));
+                }
+                *slot = Vec3::from(*v);
+            }
+            let [corner, u, v] = vectors;
+            // The area against the edges' lengths: below about 1e-6 the edges are one line to
+            // f32 rounding.
+            let area = u.as_dvec3().cross(v.as_dvec3()).length();
+            if area <= 1e-6 * u.as_dvec3().length() * v.as_dvec3().length() {
+                return Err(src.at(
+                    section.span(),
+                    "[[portal]] u and v must be non-zero and not along one line: the portal is \
+                     the parallelogram corner + s u + t v, s and t from 0 to 1"
+                        .into(),
+                ));
+            }
+            Ok(Portal { corner, u, v })
+        })
+        .collect()
 }
 
 /// `[sun]`: the Preetham sky drawn into a map, and the sun as one directional light.

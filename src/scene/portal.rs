@@ -1,0 +1,132 @@
+//! Portals: the openings through which all light from infinitely far away (the sun, the sky,
+//! an environment map) reaches the inside of a closed interior. A scene that declares them
+//! (`[[portal]]`) asserts that every path from a point the camera sees to a distant light
+//! passes through one of them, so that a directional light whose ray misses every portal is
+//! blocked without tracing its shadow ray: the windows of an interior lit by the sky, where
+//! nearly every sky ray would otherwise be traced only to hit a wall (docs/benchmarks.md, issue
+//! 10: 95% of grand-central's and 99% of the kitchen's sky rays are blocked). The images are
+//! the same, bit for bit, where the assertion holds: a culled light contributes the zero its
+//! blocked ray would have given.
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// How far outside its edges a portal still admits a ray, as a fraction of each edge: the
+/// opening in the mesh has the portal's corners only to f32 rounding (its vertices are
+/// computed apart), and Embree rounds too, so a ray that Embree lets through just inside an
+/// edge must never be culled, while one admitted just outside costs only its shadow ray.
+const SLACK: f64 = 1e-3;
+
+/// One portal: the parallelogram `corner + s u + t v`, s and t in [0, 1] (world units).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Portal {
+    /// One corner.
+    pub corner: Vec3,
+    /// The edge from `corner` along which s runs.
+    pub u: Vec3,
+    /// The edge from `corner` along which t runs.
+    pub v: Vec3,
+}
+
+impl Portal {
+    /// Whether the ray `origin + t dir`, t >= 0, may pass through the portal: `false` only
+    /// where it certainly misses it (the parallelogram widened by [`SLACK`] of its edges, and
+    /// its plane by as much behind the origin). The crossing by the Moller-Trumbore
+    /// solution of `origin + t dir = corner + s u + r v`; a ray parallel to the portal's
+    /// plane is admitted (it can only graze it). In f64, so that its own rounding (about
+    /// 1e-16 of the coordinates) is nothing against the slack wherever the ray comes from.
+    pub fn admits(&self, origin: Vec3, dir: Vec3) -> bool {
+        let (u, v, dir) = (self.u.as_dvec3(), self.v.as_dvec3(), dir.as_dvec3());
+        let p = dir.cross(v);
+        let det = u.dot(p);
+        if det == 0.0 {
+            return true;
+        }
+        let inv = 1.0 / det;
+        let q = origin.as_dvec3() - self.corner.as_dvec3();
+        let s = q.dot(p) * inv;
+        if !(-SLACK..=1.0 + SLACK).contains(&s) {
+            return false;
+        }
+        let w = q.cross(u);
+        let r = dir.dot(w) * inv;
+        if !(-SLACK..=1.0 + SLACK).contains(&r) {
+            return false;
+        }
+        // t in world units along the unit `dir`; a portal crossed behind the origin is
+        // missed, up to the slack of its size (a point on the portal's own plane).
+        let t = v.dot(w) * inv;
+        t >= -SLACK * u.length().max(v.length())
+    }
+}
+
+/// Whether the ray from `origin` along unit `dir`, toward a light infinitely far away, may
+/// get out: every ray does where the scene has no portals, otherwise those that pass through
+/// one of them.
+pub fn may_reach_infinity(portals: &[Portal], origin: Vec3, dir: Vec3) -> bool {
+    portals.is_empty() || portals.iter().any(|p| p.admits(origin, dir))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn window() -> Portal {
+        Portal {
+            corner: Vec3::new(1.0, 1.0, 5.0),
+            u: Vec3::new(2.0, 0.0, 0.0),
+            v: Vec3::new(0.0, 1.5, 0.0),
+        }
+    }
+
+    #[test]
+    fn a_window_admits_the_rays_through_it_and_no_other() {
+        let w = window();
+        let o = Vec3::new(2.0, 1.5, 0.0);
+        // Through its middle, either way round its edges' order.
+        assert!(w.admits(o, (Vec3::new(2.0, 1.75, 5.0) - o).normalize()));
+        let flipped = Portal {
+            corner: w.corner + w.u,
+            u: -w.u,
+            v: w.v,
+        };
+        assert!(flipped.admits(o, (Vec3::new(2.0, 1.75, 5.0) - o).normalize()));
+        // Beside it by 1% of an edge, above it, and away from it.
+        assert!(!w.admits(o, (Vec3::new(3.02, 1.75, 5.0) - o).normalize()));
+        assert!(!w.admits(o, (Vec3::new(2.0, 2.52, 5.0) - o).normalize()));
+        assert!(!w.admits(o, (o - Vec3::new(2.0, 1.75, 5.0)).normalize()));
+        // Along its plane.
+        assert!(w.admits(Vec3::new(0.0, 1.5, 5.0), Vec3::X));
+        // No portals: everything gets out.
+        assert!(may_reach_infinity(&[], o, -Vec3::Z));
+        assert!(!may_reach_infinity(&[w], o, -Vec3::Z));
+        assert!(may_reach_infinity(&[w], o, Vec3::Z));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100_000))]
+
+        /// A portal is conservative: every ray through a point of it, from anywhere within
+        /// 1,000 units at any angle, is admitted.
+        #[test]
+        fn every_ray_through_a_portal_is_admitted(
+            corner in prop::array::uniform3(-100.0f32..100.0),
+            u in prop::array::uniform3(-10.0f32..10.0),
+            v in prop::array::uniform3(-10.0f32..10.0),
+            s in 0.0f32..=1.0,
+            t in 0.0f32..=1.0,
+            back in prop::array::uniform3(-1.0f32..1.0),
+            distance in 1e-3f32..1000.0,
+        ) {
+            let (u, v) = (Vec3::from(u), Vec3::from(v));
+            prop_assume!(u.cross(v).length() > 1e-3);
+            let portal = Portal { corner: Vec3::from(corner), u, v };
+            let point = portal.corner + s * u + t * v;
+            let dir = Vec3::from(back).normalize_or_zero();
+            prop_assume!(dir != Vec3::ZERO);
+            let origin = point - distance * dir;
+            prop_assert!(portal.admits(origin, dir), "{portal:?} from {origin} along {dir}");
+        }
+    }
+}
