@@ -217,7 +217,7 @@ fn composition(name: &str, prepared: &Prepared, pixels: usize) {
             settings,
             0,
             |kind, light| {
-                let t = sp.cut_term(&prepared.lights, kind, light)?;
+                let t = sp.cut_term(&prepared.lights, kind, light, None)?;
                 sources.push(source_index(prepared, kind, light));
                 Some(t)
             },

@@ -184,7 +184,7 @@ fn the_batched_cut_refines_as_the_sequential_cut_does() {
                 &receiver,
                 settings,
                 0,
-                |kind: LightKind, light| sp.cut_term(&prepared.lights, kind, light),
+                |kind: LightKind, light| sp.cut_term(&prepared.lights, kind, light, None),
                 |rays, blocked| {
                     prepared.rays.occluded_by(Tracing::Single, rays, blocked);
                     any_blocked |= blocked.iter().any(|&b| b);

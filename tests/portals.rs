@@ -1,7 +1,7 @@
 //! Portals: the generated interiors declare their exterior openings, and culling the distant
 //! lights whose rays miss every opening changes no pixel of brute force (the culled rays were
-//! all blocked) while lightcuts traces fewer shadow rays for the same image. Bad `[[portal]]`
-//! sections are refused naming their line.
+//! all blocked), while lightcuts makes the same cuts less their blocked clusters, with fewer
+//! shadow rays. Bad `[[portal]]` sections are refused naming their line.
 
 mod common;
 
@@ -53,28 +53,42 @@ fn the_generated_interiors_portals_cull_only_blocked_rays() {
         assert!(a == b, "{name}: brute force changed by the portals");
         assert!(a_out.counters.shadow_rays < b_out.counters.shadow_rays);
 
-        // Lightcuts: the cuts are the same but where rounding in the running estimate flips
-        // a stop at the threshold (an estimate taken away when its ray is found blocked
-        // rounds differently from one that was never added), which changes a pixel by at
-        // most the refined cluster's bound, 2% of it; and the sky's blocked rays are not
-        // traced.
-        let (a, a_out) = run(&with, Method::Lightcuts);
-        let (b, b_out) = run(&without, Method::Lightcuts);
-        let same = a.iter().zip(&b).filter(|(x, y)| x == y).count();
-        assert!(
-            same * 100 >= a.len() * 99,
-            "{name}: {same} of {} pixels the same",
-            a.len()
-        );
-        for (x, y) in a.iter().zip(&b) {
-            for c in 0..3 {
-                assert!(
-                    (x[c] - y[c]).abs() <= 0.02 * y[c],
-                    "{name}: {x:?} for {y:?}"
-                );
+        // Lightcuts: the blocked sky's clusters leave the cut at once (bound 0) instead of
+        // being refined to no effect, so a cut that did not stop at max_cut is the same
+        // cut, its sum in another order (within n eps for n <= max_cut = 1,000 terms: 1e-4);
+        // one that did has room for the clusters that matter, and is no further from brute
+        // force on the whole.
+        let (c, c_out) = run(&with, Method::Lightcuts);
+        let (d, d_out) = run(&without, Method::Lightcuts);
+        let squared = |img: &[[f32; 3]]| -> f64 {
+            img.iter()
+                .zip(&b)
+                .zip(&d_out.at_max_cut)
+                .filter(|(_, stopped)| **stopped)
+                .map(|((x, y), _)| {
+                    (0..3)
+                        .map(|k| ((x[k] - y[k]) as f64 / (y[k] as f64).max(1e-3)).powi(2))
+                        .sum::<f64>()
+                })
+                .sum()
+        };
+        for ((x, y), stopped) in c.iter().zip(&d).zip(&d_out.at_max_cut) {
+            if !stopped {
+                for k in 0..3 {
+                    assert!(
+                        (x[k] - y[k]).abs() <= 1e-4 * y[k],
+                        "{name}: {x:?} for {y:?}"
+                    );
+                }
             }
         }
-        let (rays, before) = (a_out.counters.shadow_rays, b_out.counters.shadow_rays);
+        assert!(
+            squared(&c) <= squared(&d),
+            "{name}: further from brute force"
+        );
+        let sizes = |o: &RenderOutput| o.cut_sizes.iter().map(|&s| s as f64).sum::<f64>();
+        assert!(sizes(&c_out) < sizes(&d_out), "{name}: no smaller cuts");
+        let (rays, before) = (c_out.counters.shadow_rays, d_out.counters.shadow_rays);
         assert!(
             rays < before,
             "{name}: {rays} shadow rays with portals, {before} without"

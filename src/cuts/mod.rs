@@ -9,6 +9,7 @@ mod gather_receiver;
 mod packed;
 mod pending;
 mod point;
+mod portal_cones;
 mod product;
 mod reconstruction;
 
@@ -22,5 +23,6 @@ pub use cut::{
 };
 pub use packed::{LEAF, PackedNode, PackedTree, PackedTrees};
 pub use point::PointReceiver;
+pub use portal_cones::{MAX_PORTAL_CONES, PortalCones};
 pub use product::select_product_cut;
 pub use reconstruction::{MAX_NEIGHBOURS, NeighbourScratch, Neighbours, SampleCut, SampleRecorder};

@@ -10,10 +10,11 @@ use glam::{Mat3A, Vec3, Vec3A};
 
 use super::bounds::{ConeFrame, Receiver, cos_bounds4, unit_box};
 use super::packed::PackedNode;
+use super::portal_cones::PortalCones;
 use crate::color::luminance;
 use crate::lighttree::LightKind;
 use crate::math::{Aabb, Cone, exp_or_zero};
-use crate::scene::{Lobe, Material};
+use crate::scene::{Lobe, Material, Portal};
 
 /// A shading point as the cut's bounds see it.
 #[derive(Clone, Copy, Debug)]
@@ -35,6 +36,9 @@ pub struct PointReceiver<'a> {
     /// A scattering point in a medium: a diffuse receiver whose cosine is 1 toward every
     /// light (`ShadingPoint::in_medium`), bounded as if every node held the point.
     volume: bool,
+    /// The scene's portals from the point, if it has any: a directional cluster whose
+    /// directions meet none of them is bounded by 0.
+    portals: Option<PortalCones>,
 }
 
 impl<'a> PointReceiver<'a> {
@@ -75,6 +79,21 @@ impl<'a> PointReceiver<'a> {
             mirror,
             ward,
             volume,
+            portals: None,
+        }
+    }
+
+    /// The portals' cones from the point, if the scene has portals (and at most
+    /// [`MAX_PORTAL_CONES`](super::MAX_PORTAL_CONES)).
+    pub fn portal_cones(&self) -> Option<&PortalCones> {
+        self.portals.as_ref()
+    }
+
+    /// The same receiver in a scene with `portals` (see [`PortalCones`]).
+    pub fn with_portals(self, portals: &[Portal]) -> PointReceiver<'a> {
+        PointReceiver {
+            portals: PortalCones::new(portals, self.p.into()),
+            ..self
         }
     }
 
@@ -159,7 +178,10 @@ impl<'a> PointReceiver<'a> {
     fn combine(&self, kind: LightKind, node: &PackedNode, emitter: f32, normal: f32) -> f32 {
         let p = self.p;
         let g = match kind {
-            LightKind::Directional => 1.0,
+            LightKind::Directional => match &self.portals {
+                Some(cones) if !cones.may_pass(-node.centre, node.half) => return 0.0,
+                _ => 1.0,
+            },
             LightKind::Omni => {
                 let d2 = node.distance_squared(p);
                 if d2 > 0.0 { 1.0 / d2 } else { f32::INFINITY }

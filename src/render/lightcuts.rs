@@ -68,12 +68,14 @@ impl Lightcuts<'_> {
         counters: &mut Counters,
     ) -> Vec3 {
         let slot = ((sp.time * self.packed.len() as f32) as usize).min(self.packed.len() - 1);
+        let receiver = sp.point_receiver();
+        let cones = receiver.portal_cones();
         let (radiance, cut) = select_cut_observed(
             &self.packed[slot],
-            &sp.point_receiver(),
+            &receiver,
             self.settings,
             set,
-            |kind, light| sp.cut_term(self.lights, kind, light),
+            |kind, light| sp.cut_term(self.lights, kind, light, cones),
             |rays, blocked| {
                 counters.shadow_rays += rays.len() as u64;
                 self.rays.occluded_by(self.tracing, rays, blocked)

@@ -84,7 +84,11 @@ impl PixelIntegrator for Mdlc<'_> {
             luminance(pixel.direct),
             // A surface point draws the light representatives its eye ray would in lightcuts.
             |point| points[point as usize].set as usize,
-            |point, kind, light| points[point as usize].sp.cut_term(self.lights, kind, light),
+            |point, kind, light| {
+                points[point as usize]
+                    .sp
+                    .cut_term(self.lights, kind, light, None)
+            },
             |rays, blocked| {
                 counters.shadow_rays += rays.len() as u64;
                 self.rays.occluded_by(self.tracing, rays, blocked)

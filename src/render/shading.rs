@@ -4,7 +4,7 @@
 use glam::Vec3;
 
 use crate::color::luminance;
-use crate::cuts::{PointReceiver, Term};
+use crate::cuts::{PointReceiver, PortalCones, Term};
 use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
 use crate::lighttree::LightKind;
@@ -148,6 +148,7 @@ impl<'a> ShadingPoint<'a> {
     /// The receiver the lightcut at this point sees (its frames computed once per cut).
     pub fn point_receiver(&self) -> PointReceiver<'a> {
         PointReceiver::new(self.p, self.n, self.wo, self.material, self.kd, self.volume)
+            .with_portals(self.portals)
     }
 
     /// M * G of light `index` of `kind` in `lights`.
@@ -161,10 +162,23 @@ impl<'a> ShadingPoint<'a> {
     }
 
     /// [`term`](Self::term) as a cut takes it: M * G, the luminance clamping took from it,
-    /// and the shadow ray.
-    pub fn cut_term(&self, lights: &LightSet, kind: LightKind, index: u32) -> Option<Term> {
-        self.term(lights, kind, index)
-            .map(|t| (t.mg, luminance(t.clamped), t.ray))
+    /// and the shadow ray; a directional light's ray tested against the portals' `cones`
+    /// from this point where the cut has them ([`PointReceiver::portal_cones`]), the same
+    /// verdict for a dot product per portal.
+    pub fn cut_term(
+        &self,
+        lights: &LightSet,
+        kind: LightKind,
+        index: u32,
+        cones: Option<&PortalCones>,
+    ) -> Option<Term> {
+        let term = match kind {
+            LightKind::Directional => {
+                self.directional_seen(&lights.directional[index as usize], cones)
+            }
+            _ => self.term(lights, kind, index),
+        };
+        term.map(|t| (t.mg, luminance(t.clamped), t.ray))
     }
 
     /// Calls `f(flat, term, intensity)` for every light of `lights` whose M * G is not exactly
@@ -254,13 +268,27 @@ impl<'a> ShadingPoint<'a> {
     /// is zero or the ray passes through none of the scene's portals (then it is blocked:
     /// no ray need be traced to know).
     pub fn directional(&self, light: &DirectionalLight) -> Option<LightTerm> {
+        self.directional_seen(light, None)
+    }
+
+    /// [`directional`](Self::directional), the portals tested through their `cones` from
+    /// this point where given.
+    fn directional_seen(
+        &self,
+        light: &DirectionalLight,
+        cones: Option<&PortalCones>,
+    ) -> Option<LightTerm> {
         let wi = -light.direction;
         let mg = self.material_term(wi) * self.attenuation(wi, f32::INFINITY);
         if !nonzero(mg) {
             return None;
         }
         let ray = ShadowRay::to_direction(self.p, self.n, wi).at_time(self.time);
-        may_reach_infinity(self.portals, ray.origin(), wi).then_some(LightTerm {
+        let out = match cones {
+            Some(cones) => cones.admit(self.portals, ray.origin(), wi),
+            None => may_reach_infinity(self.portals, ray.origin(), wi),
+        };
+        out.then_some(LightTerm {
             mg,
             clamped: Vec3::ZERO,
             ray,

@@ -34,7 +34,7 @@ pub use light::{
 };
 pub use material::{Lobe, Material};
 pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
-pub use portal::{Portal, may_reach_infinity};
+pub use portal::{PORTAL_SLACK, Portal, may_reach_infinity};
 pub use settings::{
     CutSettings, DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, IndirectSettings, Method,
     MethodSettings, Origin, Settings,

@@ -2,11 +2,12 @@
 //! an environment map) reaches the inside of a closed interior. A scene that declares them
 //! (`[[portal]]`) asserts that every path from a point the camera sees to a distant light
 //! passes through one of them, so that a directional light whose ray misses every portal is
-//! blocked without tracing its shadow ray: the windows of an interior lit by the sky, where
-//! nearly every sky ray would otherwise be traced only to hit a wall (docs/benchmarks.md, issue
-//! 10: 95% of grand-central's and 99% of the kitchen's sky rays are blocked). The images are
-//! the same, bit for bit, where the assertion holds: a culled light contributes the zero its
-//! blocked ray would have given.
+//! blocked without tracing its shadow ray, and the cut drops a cluster of them whose
+//! directions miss every portal (`cuts::PortalCones`): the windows of an interior lit by the
+//! sky, where nearly every sky ray would otherwise be traced only to hit a wall
+//! (docs/benchmarks.md, issue 10: 95% of grand-central's and 99% of the kitchen's sky rays
+//! are blocked). Where the assertion holds, a culled light contributes the zero its blocked
+//! ray would have given: brute force is the same bit for bit.
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -15,7 +16,7 @@ use serde::{Deserialize, Serialize};
 /// opening in the mesh has the portal's corners only to f32 rounding (its vertices are
 /// computed apart), and Embree rounds too, so a ray that Embree lets through just inside an
 /// edge must never be culled, while one admitted just outside costs only its shadow ray.
-const SLACK: f64 = 1e-3;
+pub const PORTAL_SLACK: f64 = 1e-3;
 
 /// One portal: the parallelogram `corner + s u + t v`, s and t in [0, 1] (world units).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -30,7 +31,7 @@ pub struct Portal {
 
 impl Portal {
     /// Whether the ray `origin + t dir`, t >= 0, may pass through the portal: `false` only
-    /// where it certainly misses it (the parallelogram widened by [`SLACK`] of its edges, and
+    /// where it certainly misses it (the parallelogram widened by [`PORTAL_SLACK`] of its edges, and
     /// its plane by as much behind the origin). The crossing by the Moller-Trumbore
     /// solution of `origin + t dir = corner + s u + r v`; a ray parallel to the portal's
     /// plane is admitted (it can only graze it). In f64, so that its own rounding (about
@@ -45,18 +46,18 @@ impl Portal {
         let inv = 1.0 / det;
         let q = origin.as_dvec3() - self.corner.as_dvec3();
         let s = q.dot(p) * inv;
-        if !(-SLACK..=1.0 + SLACK).contains(&s) {
+        if !(-PORTAL_SLACK..=1.0 + PORTAL_SLACK).contains(&s) {
             return false;
         }
         let w = q.cross(u);
         let r = dir.dot(w) * inv;
-        if !(-SLACK..=1.0 + SLACK).contains(&r) {
+        if !(-PORTAL_SLACK..=1.0 + PORTAL_SLACK).contains(&r) {
             return false;
         }
         // t in world units along the unit `dir`; a portal crossed behind the origin is
         // missed, up to the slack of its size (a point on the portal's own plane).
         let t = v.dot(w) * inv;
-        t >= -SLACK * u.length().max(v.length())
+        t >= -PORTAL_SLACK * u.length().max(v.length())
     }
 }
 

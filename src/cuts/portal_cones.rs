@@ -1,0 +1,167 @@
+//! The scene's portals as one shading point sees them, for the cut's bounds: each portal
+//! inside a cone of directions from the point, so that a cluster of directional lights none
+//! of whose directions toward the point meets a cone is bounded by 0 and leaves the cut
+//! without a ray (its lights' rays would all miss every portal, and each is taken as
+//! blocked: `ShadingPoint::directional`).
+
+use glam::{Vec3, Vec3A};
+
+use crate::embree::offset_scale;
+use crate::scene::{PORTAL_SLACK, Portal};
+
+/// The most portals the cut's bound sees; a scene with more is bounded as if it had none
+/// (its lights' rays are still culled one by one).
+pub const MAX_PORTAL_CONES: usize = 32;
+
+/// One portal's cone from the point: unit axis, cosine and sine of the half-angle.
+#[derive(Clone, Copy, Debug)]
+struct PortalCone {
+    axis: Vec3A,
+    cos: f32,
+    sin: f32,
+}
+
+/// The cones of a scene's portals from one point.
+#[derive(Clone, Copy, Debug)]
+pub struct PortalCones {
+    cones: [PortalCone; MAX_PORTAL_CONES],
+    len: usize,
+}
+
+impl PortalCones {
+    /// The cones of `portals` from the shading point `p`: each around the sphere that holds
+    /// the portal widened by its slack and by the lift of a shadow ray's origin off the
+    /// surface (a ray from the lifted origin through the portal is a ray from `p` through
+    /// the sphere); `None` without portals, with more than [`MAX_PORTAL_CONES`], or where
+    /// `p` is inside a sphere (there every direction may get out).
+    pub fn new(portals: &[Portal], p: Vec3) -> Option<PortalCones> {
+        if portals.is_empty() || portals.len() > MAX_PORTAL_CONES {
+            return None;
+        }
+        let none = PortalCone {
+            axis: Vec3A::Z,
+            cos: -1.0,
+            sin: 0.0,
+        };
+        let mut cones = [none; MAX_PORTAL_CONES];
+        let lift = offset_scale(p);
+        for (cone, portal) in cones.iter_mut().zip(portals) {
+            let (u, v) = (portal.u, portal.v);
+            let centre = portal.corner + 0.5 * (u + v);
+            // Half the longer diagonal, then the slack of each edge; 1e-5 of it for rounding.
+            let radius = (0.5 * (u + v).length().max((u - v).length())
+                + PORTAL_SLACK as f32 * (u.length() + v.length())
+                + lift)
+                * (1.0 + 1e-5);
+            let to = centre - p;
+            let distance = to.length();
+            if distance <= radius {
+                return None;
+            }
+            let sin = radius / distance;
+            *cone = PortalCone {
+                axis: Vec3A::from(to / distance),
+                cos: (1.0 - sin * sin).sqrt(),
+                sin,
+            };
+        }
+        Some(PortalCones {
+            cones,
+            len: portals.len(),
+        })
+    }
+
+    /// Whether the ray from `origin` (a shadow ray's, lifted off the point these cones are
+    /// from) along unit `dir` passes through one of `portals` (the ones these cones were made
+    /// of): [`Portal::admits`] for the portals whose cone holds `dir`, the others missed
+    /// for a dot product each.
+    pub fn admit(&self, portals: &[Portal], origin: Vec3, dir: Vec3) -> bool {
+        let d = Vec3A::from(dir);
+        self.cones[..self.len]
+            .iter()
+            .zip(portals)
+            .any(|(k, portal)| d.dot(k.axis) >= k.cos - 1e-5 && portal.admits(origin, dir))
+    }
+
+    /// Whether a unit direction in the box of centre `centre` and half-extent `half`
+    /// (toward a cluster's directional lights) may pass through a portal: within the half-
+    /// angle of some cone plus the box's own angular radius about its centre's direction,
+    /// asin(|half| / |centre|). Every direction may where the box holds the origin.
+    pub fn may_pass(&self, centre: Vec3A, half: Vec3A) -> bool {
+        let (c, h) = (centre.length(), half.length());
+        if c <= h {
+            return true;
+        }
+        let axis = centre / c;
+        let sin = h / c;
+        let cos = (1.0 - sin * sin).sqrt();
+        // cos(a + b) = cos a cos b - sin a sin b, less 1e-5 for the rounding of the unit
+        // vectors and of the cones (both half-angles below pi / 2: the sum below pi).
+        self.cones[..self.len]
+            .iter()
+            .any(|k| axis.dot(k.axis) >= cos * k.cos - sin * k.sin - 1e-5)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100_000))]
+
+        /// The bound is conservative: a box of directions toward directional lights that
+        /// holds one through a portal (from a point within 100 units of it) may pass.
+        #[test]
+        fn a_box_holding_a_direction_through_a_portal_may_pass(
+            corner in prop::array::uniform3(-50.0f32..50.0),
+            u in prop::array::uniform3(-10.0f32..10.0),
+            v in prop::array::uniform3(-10.0f32..10.0),
+            s in 0.0f32..=1.0,
+            t in 0.0f32..=1.0,
+            back in prop::array::uniform3(-1.0f32..1.0),
+            distance in 1e-2f32..100.0,
+            others in prop::collection::vec(prop::array::uniform3(-1.0f32..1.0), 0..4),
+        ) {
+            let (u, v) = (Vec3::from(u), Vec3::from(v));
+            prop_assume!(u.cross(v).length() > 1e-3);
+            let portal = Portal { corner: Vec3::from(corner), u, v };
+            let w = Vec3::from(back).normalize_or_zero();
+            prop_assume!(w != Vec3::ZERO);
+            let p = portal.corner + s * u + t * v - distance * w;
+            prop_assert!(portal.admits(p, w));
+            let Some(cones) = PortalCones::new(&[portal], p) else {
+                return Ok(());
+            };
+            // The box of w and some other unit directions.
+            let mut lo = Vec3A::from(w);
+            let mut hi = lo;
+            for o in others {
+                let o = Vec3A::from(o).normalize_or_zero();
+                if o != Vec3A::ZERO {
+                    (lo, hi) = (lo.min(o), hi.max(o));
+                }
+            }
+            prop_assert!(cones.may_pass(0.5 * (lo + hi), 0.5 * (hi - lo)));
+        }
+    }
+
+    #[test]
+    fn a_box_of_directions_away_from_every_portal_is_culled() {
+        let window = Portal {
+            corner: Vec3::new(-1.0, 2.0, 10.0),
+            u: Vec3::new(2.0, 0.0, 0.0),
+            v: Vec3::new(0.0, 2.0, 0.0),
+        };
+        let cones = PortalCones::new(&[window], Vec3::ZERO).unwrap();
+        // Toward +z through the window, and toward -z away from it.
+        assert!(cones.may_pass(Vec3A::new(0.0, 0.3, 1.0), Vec3A::splat(0.01)));
+        assert!(!cones.may_pass(Vec3A::new(0.0, 0.3, -1.0), Vec3A::splat(0.1)));
+        // A box round the origin holds every direction.
+        assert!(cones.may_pass(Vec3A::ZERO, Vec3A::splat(0.1)));
+        // No portals, or a point in one: no cones, no cull.
+        assert!(PortalCones::new(&[], Vec3::ZERO).is_none());
+        assert!(PortalCones::new(&[window], Vec3::new(0.0, 3.0, 10.0)).is_none());
+    }
+}
