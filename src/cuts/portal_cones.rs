@@ -109,10 +109,15 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(100_000))]
+        // About a fifth of the cases are left out (thin portals, grazing rays).
+        #![proptest_config(ProptestConfig {
+            cases: 100_000,
+            max_global_rejects: 100_000,
+            ..ProptestConfig::default()
+        })]
 
         /// The bound is conservative: a box of directions toward directional lights that
-        /// holds one through a portal (from a point within 100 units of it) may pass.
+        /// holds one that the portal admits (from a point within 100 units of it) may pass.
         #[test]
         fn a_box_holding_a_direction_through_a_portal_may_pass(
             corner in prop::array::uniform3(-50.0f32..50.0),
@@ -130,7 +135,9 @@ mod tests {
             let w = Vec3::from(back).normalize_or_zero();
             prop_assume!(w != Vec3::ZERO);
             let p = portal.corner + s * u + t * v - distance * w;
-            prop_assert!(portal.admits(p, w));
+            // Made in f32, the ray may just miss a thin portal it grazes (see the portal's
+            // own test): the cones must hold what `admits` lets through.
+            prop_assume!(portal.admits(p, w));
             let Some(cones) = PortalCones::new(&[portal], p) else {
                 return Ok(());
             };

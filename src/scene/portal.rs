@@ -105,11 +105,25 @@ mod tests {
         assert!(may_reach_infinity(&[w], o, Vec3::Z));
     }
 
+    /// The sizes of a portal's corner and edges, for the rounding of points on it.
+    fn corner_size(p: &Portal) -> f32 {
+        p.corner.length() + p.u.length() + p.v.length()
+    }
+
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(100_000))]
+        // About a fifth of the cases are left out (thin portals, grazing rays).
+        #![proptest_config(ProptestConfig {
+            cases: 100_000,
+            max_global_rejects: 100_000,
+            ..ProptestConfig::default()
+        })]
 
         /// A portal is conservative: every ray through a point of it, from anywhere within
-        /// 1,000 units at any angle, is admitted.
+        /// 1,000 units at any angle, is admitted. The ray is made in f32 and so passes only
+        /// within its rounding of the point (some 1e-7 of the coordinates), which the
+        /// crossing with the portal's plane magnifies by 1 / sin of the angle between them:
+        /// the cases where that could exceed the slack (grazing rays from afar past a small
+        /// or thin portal) are left out, as they are where the renderer makes rays too.
         #[test]
         fn every_ray_through_a_portal_is_admitted(
             corner in prop::array::uniform3(-100.0f32..100.0),
@@ -127,6 +141,12 @@ mod tests {
             let dir = Vec3::from(back).normalize_or_zero();
             prop_assume!(dir != Vec3::ZERO);
             let origin = point - distance * dir;
+            let n = u.cross(v);
+            let (sin_uv, sin_plane) = (n.length() / (u.length() * v.length()), dir.dot(n.normalize()).abs());
+            let rounding = 4e-7 * (corner_size(&portal) + point.length() + origin.length() + distance);
+            prop_assume!(
+                rounding <= 0.5 * PORTAL_SLACK as f32 * u.length().min(v.length()) * sin_uv * sin_plane
+            );
             prop_assert!(portal.admits(origin, dir), "{portal:?} from {origin} along {dir}");
         }
     }
