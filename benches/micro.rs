@@ -86,6 +86,7 @@ fn bounds_and_cut(c: &mut Criterion) {
         &material,
         material.kd,
         false,
+        &[],
     );
     let packed_node = &PackedNode::new(node);
     c.bench_function("bound: one oriented cluster at a point", |b| {

@@ -44,7 +44,8 @@ pub struct PointReceiver<'a> {
 impl<'a> PointReceiver<'a> {
     /// The shading point at `p` with unit normal `n` and unit direction `wo` toward the
     /// viewer, of `material` with diffuse reflectance `kd` (texture applied); or, if
-    /// `volume`, a scattering point of a medium (`n` unused, `material` diffuse).
+    /// `volume`, a scattering point of a medium (`n` unused, `material` diffuse); in a scene
+    /// with `portals` (see [`PortalCones`]).
     pub fn new(
         p: Vec3,
         n: Vec3,
@@ -52,6 +53,7 @@ impl<'a> PointReceiver<'a> {
         material: &'a Material,
         kd: Vec3,
         volume: bool,
+        portals: &[Portal],
     ) -> PointReceiver<'a> {
         let frame = |axis: Vec3| {
             let f = ConeFrame::new(Cone::of(axis));
@@ -79,7 +81,7 @@ impl<'a> PointReceiver<'a> {
             mirror,
             ward,
             volume,
-            portals: None,
+            portals: PortalCones::new(portals, p),
         }
     }
 
@@ -87,14 +89,6 @@ impl<'a> PointReceiver<'a> {
     /// [`MAX_PORTAL_CONES`](super::MAX_PORTAL_CONES)).
     pub fn portal_cones(&self) -> Option<&PortalCones> {
         self.portals.as_ref()
-    }
-
-    /// The same receiver in a scene with `portals` (see [`PortalCones`]).
-    pub fn with_portals(self, portals: &[Portal]) -> PointReceiver<'a> {
-        PointReceiver {
-            portals: PortalCones::new(portals, self.p.into()),
-            ..self
-        }
     }
 
     /// The cluster's error bound M_ub * G_ub * I (luminance) at this point; 0 when the

@@ -106,6 +106,7 @@ impl PortalCones {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::ray_through_portal;
     use proptest::prelude::*;
 
     proptest! {
@@ -117,24 +118,13 @@ mod tests {
         })]
 
         /// The bound is conservative: a box of directions toward directional lights that
-        /// holds one that the portal admits (from a point within 100 units of it) may pass.
+        /// holds one that the portal admits (from a point within 1,000 units of it) may pass.
         #[test]
         fn a_box_holding_a_direction_through_a_portal_may_pass(
-            corner in prop::array::uniform3(-50.0f32..50.0),
-            u in prop::array::uniform3(-10.0f32..10.0),
-            v in prop::array::uniform3(-10.0f32..10.0),
-            s in 0.0f32..=1.0,
-            t in 0.0f32..=1.0,
-            back in prop::array::uniform3(-1.0f32..1.0),
-            distance in 1e-2f32..100.0,
+            (portal, point, w, distance) in ray_through_portal(),
             others in prop::collection::vec(prop::array::uniform3(-1.0f32..1.0), 0..4),
         ) {
-            let (u, v) = (Vec3::from(u), Vec3::from(v));
-            prop_assume!(u.cross(v).length() > 1e-3);
-            let portal = Portal { corner: Vec3::from(corner), u, v };
-            let w = Vec3::from(back).normalize_or_zero();
-            prop_assume!(w != Vec3::ZERO);
-            let p = portal.corner + s * u + t * v - distance * w;
+            let p = point - distance * w;
             // Made in f32, the ray may just miss a thin portal it grazes (see the portal's
             // own test): the cones must hold what `admits` lets through.
             prop_assume!(portal.admits(p, w));

@@ -344,16 +344,7 @@ fn shell(mesh: &mut Mesh, k: &Materials, d: Detail) {
         mesh.wall(ex, *origin, (*u, Vec3::Y), *size, holes, coarse);
     }
     let (lo, hi) = exterior_box();
-    let size = hi - lo;
-    mesh.plane(ex, lo, Vec3::X * size.x, Vec3::Z * size.z, 1, 1);
-    mesh.plane(
-        ex,
-        Vec3::new(lo.x, hi.y, lo.z),
-        Vec3::Z * size.z,
-        Vec3::X * size.x,
-        1,
-        1,
-    );
+    mesh.box_ends(ex, lo, hi);
 }
 
 /// The black box round the hall, WALL outside its walls and over its vault.

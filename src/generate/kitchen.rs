@@ -256,15 +256,7 @@ fn room(mesh: &mut Mesh, k: &Materials, d: Detail) {
         &[outer_opening()],
         coarse,
     );
-    mesh.plane(ex, lo, Vec3::X * size.x, Vec3::Z * size.z, 1, 1);
-    mesh.plane(
-        ex,
-        Vec3::new(lo.x, hi.y, lo.z),
-        Vec3::Z * size.z,
-        Vec3::X * size.x,
-        1,
-        1,
-    );
+    mesh.box_ends(ex, lo, hi);
     // The reveals: sill, head and jambs, from the interior to the exterior face.
     mesh.reveal(k.frame, back.0, back.1, window, Vec3::Z * t);
     let wh = y1 - y0;

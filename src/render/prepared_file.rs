@@ -385,7 +385,7 @@ fn check_scene(scene: &Scene) -> Result<(), String> {
     if let Some(i) = scene
         .portals
         .iter()
-        .position(|p| ![p.corner, p.u, p.v].iter().all(placed) || p.u.cross(p.v) == Vec3::ZERO)
+        .position(|p| ![p.corner, p.u, p.v].iter().all(placed) || !p.spans_area())
     {
         return Err(format!(
             "portal {i} is not finite, beyond {MAX_COORDINATE:e} or without area"

@@ -147,8 +147,15 @@ impl<'a> ShadingPoint<'a> {
 
     /// The receiver the lightcut at this point sees (its frames computed once per cut).
     pub fn point_receiver(&self) -> PointReceiver<'a> {
-        PointReceiver::new(self.p, self.n, self.wo, self.material, self.kd, self.volume)
-            .with_portals(self.portals)
+        PointReceiver::new(
+            self.p,
+            self.n,
+            self.wo,
+            self.material,
+            self.kd,
+            self.volume,
+            self.portals,
+        )
     }
 
     /// M * G of light `index` of `kind` in `lights`.

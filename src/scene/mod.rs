@@ -34,6 +34,8 @@ pub use light::{
 };
 pub use material::{Lobe, Material};
 pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
+#[cfg(test)]
+pub(crate) use portal::ray_through_portal;
 pub use portal::{PORTAL_SLACK, Portal, may_reach_infinity};
 pub use settings::{
     CutSettings, DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, IndirectSettings, Method,

@@ -30,6 +30,13 @@ pub struct Portal {
 }
 
 impl Portal {
+    /// Whether the edges span an area: not zero and not along one line to f32 rounding
+    /// (|u x v| above 1e-6 of |u| |v|). A portal without one would block every distant light.
+    pub fn spans_area(&self) -> bool {
+        let (u, v) = (self.u.as_dvec3(), self.v.as_dvec3());
+        u.cross(v).length() > 1e-6 * u.length() * v.length()
+    }
+
     /// Whether the ray `origin + t dir`, t >= 0, may pass through the portal: `false` only
     /// where it certainly misses it (the parallelogram widened by [`PORTAL_SLACK`] of its edges, and
     /// its plane by as much behind the origin). The crossing by the Moller-Trumbore
@@ -66,6 +73,39 @@ impl Portal {
 /// one of them.
 pub fn may_reach_infinity(portals: &[Portal], origin: Vec3, dir: Vec3) -> bool {
     portals.is_empty() || portals.iter().any(|p| p.admits(origin, dir))
+}
+
+/// For property tests: a portal (corner within 100 units of the origin, edges up to 10, not
+/// along one line), a point of it, a unit direction and a distance from 1e-3 to 1,000: the
+/// ray from `point - distance * dir` along `dir` aims through the portal.
+#[cfg(test)]
+pub(crate) fn ray_through_portal()
+-> impl proptest::strategy::Strategy<Value = (Portal, Vec3, Vec3, f32)> {
+    use proptest::prelude::*;
+    let corner = prop::array::uniform3(-100.0f32..100.0);
+    let edge = || prop::array::uniform3(-10.0f32..10.0);
+    let unit = prop::array::uniform3(-1.0f32..1.0)
+        .prop_map(|d| Vec3::from(d).normalize_or_zero())
+        .prop_filter("a direction", |d| *d != Vec3::ZERO);
+    (
+        corner,
+        edge(),
+        edge(),
+        0.0f32..=1.0,
+        0.0f32..=1.0,
+        unit,
+        1e-3f32..1000.0,
+    )
+        .prop_map(|(corner, u, v, s, t, dir, distance)| {
+            let portal = Portal {
+                corner: Vec3::from(corner),
+                u: Vec3::from(u),
+                v: Vec3::from(v),
+            };
+            let point = portal.corner + s * portal.u + t * portal.v;
+            (portal, point, dir, distance)
+        })
+        .prop_filter("an area", |(p, ..)| p.u.cross(p.v).length() > 1e-3)
 }
 
 #[cfg(test)]
@@ -126,20 +166,9 @@ mod tests {
         /// or thin portal) are left out, as they are where the renderer makes rays too.
         #[test]
         fn every_ray_through_a_portal_is_admitted(
-            corner in prop::array::uniform3(-100.0f32..100.0),
-            u in prop::array::uniform3(-10.0f32..10.0),
-            v in prop::array::uniform3(-10.0f32..10.0),
-            s in 0.0f32..=1.0,
-            t in 0.0f32..=1.0,
-            back in prop::array::uniform3(-1.0f32..1.0),
-            distance in 1e-3f32..1000.0,
+            (portal, point, dir, distance) in ray_through_portal(),
         ) {
-            let (u, v) = (Vec3::from(u), Vec3::from(v));
-            prop_assume!(u.cross(v).length() > 1e-3);
-            let portal = Portal { corner: Vec3::from(corner), u, v };
-            let point = portal.corner + s * u + t * v;
-            let dir = Vec3::from(back).normalize_or_zero();
-            prop_assume!(dir != Vec3::ZERO);
+            let (u, v) = (portal.u, portal.v);
             let origin = point - distance * dir;
             let n = u.cross(v);
             let (sin_uv, sin_plane) = (n.length() / (u.length() * v.length()), dir.dot(n.normalize()).abs());

@@ -338,7 +338,7 @@ proptest! {
         let (x, mut n, wo) = (g.point(), g.unit(), g.unit());
         if n.dot(wo) < 0.0 { n = -n; }
         let general = Receiver::point(x, n, wo, &material, material.kd);
-        let receiver = PointReceiver::new(x, n, wo, &material, material.kd, false);
+        let receiver = PointReceiver::new(x, n, wo, &material, material.kd, false, &[]);
         let count = 1 + g.0.below(6) as usize;
         let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
         let node = node_of(&lights);
@@ -457,7 +457,7 @@ proptest! {
         }
         // One scattering point, as the per-point cut bounds it.
         let p = points[0];
-        let point = PointReceiver::new(p.0, Vec3::ZERO, p.1, material, kd(p.3), true);
+        let point = PointReceiver::new(p.0, Vec3::ZERO, p.1, material, kd(p.3), true, &[]);
         let packed = PackedNode::new(&node);
         let at_point = point.bound(kind, &packed);
         let general = Receiver { bbox: Aabb::point(p.0), normal: sphere, view: Cone::of(p.1), material, kd: kd(p.3) };

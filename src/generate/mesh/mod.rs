@@ -171,6 +171,21 @@ impl Mesh {
         }
     }
 
+    /// The bottom and top faces of the box from `lo` to `hi`, facing out, one quad each (the
+    /// floor and roof of a scene's exterior shell).
+    pub fn box_ends(&mut self, m: Mat, lo: Vec3, hi: Vec3) {
+        let size = hi - lo;
+        self.plane(m, lo, Vec3::X * size.x, Vec3::Z * size.z, 1, 1);
+        self.plane(
+            m,
+            Vec3::new(lo.x, hi.y, lo.z),
+            Vec3::Z * size.z,
+            Vec3::X * size.x,
+            1,
+            1,
+        );
+    }
+
     /// The parallelogram `corner + s u + t v`, s and t in [0, 1], cut into `nu` x `nv` quads.
     /// Front: u x v.
     pub fn plane(&mut self, m: Mat, corner: Vec3, u: Vec3, v: Vec3, nu: usize, nv: usize) {

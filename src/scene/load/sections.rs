@@ -230,10 +230,8 @@ pub(super) fn portals(
                 *slot = Vec3::from(*v);
             }
             let [corner, u, v] = vectors;
-            // The area against the edges' lengths: below about 1e-6 the edges are one line to
-            // f32 rounding.
-            let area = u.as_dvec3().cross(v.as_dvec3()).length();
-            if area <= 1e-6 * u.as_dvec3().length() * v.as_dvec3().length() {
+            let portal = Portal { corner, u, v };
+            if !portal.spans_area() {
                 return Err(src.at(
                     section.span(),
                     "[[portal]] u and v must be non-zero and not along one line: the portal is \
@@ -241,7 +239,7 @@ pub(super) fn portals(
                         .into(),
                 ));
             }
-            Ok(Portal { corner, u, v })
+            Ok(portal)
         })
         .collect()
 }
