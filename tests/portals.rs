@@ -1,7 +1,8 @@
 //! Portals: the generated interiors declare their exterior openings, and culling the distant
 //! lights whose rays miss every opening changes no pixel of brute force (the culled rays were
-//! all blocked), while lightcuts makes the same cuts less their blocked clusters, with fewer
-//! shadow rays. Bad `[[portal]]` sections are refused naming their line.
+//! all blocked), while lightcuts and multidimensional lightcuts make the same cuts less their
+//! blocked clusters, with fewer shadow rays (lightcuts) and pairs (mdlc). Bad `[[portal]]`
+//! sections are refused naming their line.
 
 mod common;
 
@@ -11,8 +12,9 @@ use common::{Dir, FLOOR_OBJ, render_fails};
 use lightcuts::render::{Pixels, Prepared, RenderOptions, RenderOutput, Selection, render};
 use lightcuts::scene::{Method, MethodSettings, Scene};
 
-/// The scene at `path` at 64 x 48, with its portals or without them, prepared.
-fn prepared(path: &Path, portals: bool) -> Prepared {
+/// The scene at `path` at 64 x 48 and `spp` eye rays per pixel, with its portals or without
+/// them, prepared.
+fn prepared(path: &Path, portals: bool, spp: u32) -> Prepared {
     let mut scene = Scene::load(path).unwrap();
     assert!(
         !scene.portals.is_empty(),
@@ -20,6 +22,7 @@ fn prepared(path: &Path, portals: bool) -> Prepared {
         path.display()
     );
     (scene.film.width, scene.film.height) = (64, 48);
+    scene.film.spp = spp;
     if !portals {
         scene.portals.clear();
     }
@@ -44,55 +47,77 @@ fn the_generated_interiors_portals_cull_only_blocked_rays() {
         let dir = Dir::new();
         lightcuts::generate::generate(name, &dir.path(name), 0.01).unwrap();
         let path = dir.path(name).join("scene.toml");
-        let (with, without) = (prepared(&path, true), prepared(&path, false));
+        // Lightcuts one eye ray per pixel; mdlc a pixel's 4 gather points as one cut.
+        for (method, spp) in [(Method::Lightcuts, 1), (Method::Mdlc, 4)] {
+            let (with, without) = (prepared(&path, true, spp), prepared(&path, false, spp));
 
-        // Brute force: every culled ray was blocked, so every pixel has the same bits.
-        let (a, a_out) = run(&with, Method::Brute);
-        let (b, b_out) = run(&without, Method::Brute);
-        assert!(a.iter().flatten().any(|&x| x > 0.0), "{name} is lit");
-        assert!(a == b, "{name}: brute force changed by the portals");
-        assert!(a_out.counters.shadow_rays < b_out.counters.shadow_rays);
+            // Brute force: every culled ray was blocked, so every pixel has the same bits.
+            let (a, a_out) = run(&with, Method::Brute);
+            let (b, b_out) = run(&without, Method::Brute);
+            assert!(a.iter().flatten().any(|&x| x > 0.0), "{name} is lit");
+            assert!(a == b, "{name}: brute force changed by the portals");
+            assert!(a_out.counters.shadow_rays < b_out.counters.shadow_rays);
 
-        // Lightcuts: the blocked sky's clusters leave the cut at once (bound 0) instead of
-        // being refined to no effect, so a cut that did not stop at max_cut is the same
-        // cut, its sum in another order (within n eps for n <= max_cut = 1,000 terms: 1e-4);
-        // one that did has room for the clusters that matter, and is no further from brute
-        // force on the whole.
-        let (c, c_out) = run(&with, Method::Lightcuts);
-        let (d, d_out) = run(&without, Method::Lightcuts);
-        let squared = |img: &[[f32; 3]]| -> f64 {
-            img.iter()
-                .zip(&b)
-                .zip(&d_out.at_max_cut)
-                .filter(|(_, stopped)| **stopped)
-                .map(|((x, y), _)| {
-                    (0..3)
-                        .map(|k| ((x[k] - y[k]) as f64 / (y[k] as f64).max(1e-3)).powi(2))
-                        .sum::<f64>()
-                })
-                .sum()
-        };
-        for ((x, y), stopped) in c.iter().zip(&d).zip(&d_out.at_max_cut) {
-            if !stopped {
-                for k in 0..3 {
-                    assert!(
-                        (x[k] - y[k]).abs() <= 1e-4 * y[k],
-                        "{name}: {x:?} for {y:?}"
-                    );
+            // The blocked sky's clusters (pairs) leave the cut at once (bound 0) instead of
+            // being refined to no effect, so a cut that did not stop at max_cut is the same
+            // cut, its sum in another order (within n eps for n <= max_cut = 1,000 terms:
+            // 1e-4). The running total that decides each stop is summed in another order
+            // too, so at a near tie (a bound within rounding of the threshold times the
+            // total) a cut may make one refinement more or fewer, which moves the pixel by
+            // less than that bound, the threshold (2%) times the total: allowed for at most
+            // 1% of the pixels. One that stopped at max_cut has room for the clusters that
+            // matter, and is no further from brute force on the whole.
+            let (c, c_out) = run(&with, method);
+            let (d, d_out) = run(&without, method);
+            let squared = |img: &[[f32; 3]]| -> f64 {
+                img.iter()
+                    .zip(&b)
+                    .zip(&d_out.at_max_cut)
+                    .filter(|(_, stopped)| **stopped)
+                    .map(|((x, y), _)| {
+                        (0..3)
+                            .map(|k| ((x[k] - y[k]) as f64 / (y[k] as f64).max(1e-3)).powi(2))
+                            .sum::<f64>()
+                    })
+                    .sum()
+            };
+            let mut near_ties = 0;
+            for ((x, y), stopped) in c.iter().zip(&d).zip(&d_out.at_max_cut) {
+                if *stopped {
+                    continue;
+                }
+                let within =
+                    |tolerance: f32| (0..3).all(|k| (x[k] - y[k]).abs() <= tolerance * y[k]);
+                if !within(1e-4) {
+                    assert!(within(0.02), "{name}, {method:?}: {x:?} for {y:?}");
+                    near_ties += 1;
                 }
             }
+            assert!(
+                near_ties * 100 <= c.len(),
+                "{name}, {method:?}: {near_ties} of {} pixels with another cut",
+                c.len()
+            );
+            assert!(
+                squared(&c) <= squared(&d),
+                "{name}, {method:?}: further from brute force"
+            );
+            let sizes = |o: &RenderOutput| o.cut_sizes.iter().map(|&s| s as f64).sum::<f64>();
+            assert!(
+                sizes(&c_out) < sizes(&d_out),
+                "{name}, {method:?}: no smaller cuts"
+            );
+            // Lightcuts traces fewer rays; mdlc's pixels that stopped at max_cut (its cut
+            // holds every pair of the pixel) may go on to trace more, so only its pairs are
+            // asked to shrink.
+            if method == Method::Lightcuts {
+                let (rays, before) = (c_out.counters.shadow_rays, d_out.counters.shadow_rays);
+                assert!(
+                    rays < before,
+                    "{name}: {rays} shadow rays with portals, {before} without"
+                );
+            }
         }
-        assert!(
-            squared(&c) <= squared(&d),
-            "{name}: further from brute force"
-        );
-        let sizes = |o: &RenderOutput| o.cut_sizes.iter().map(|&s| s as f64).sum::<f64>();
-        assert!(sizes(&c_out) < sizes(&d_out), "{name}: no smaller cuts");
-        let (rays, before) = (c_out.counters.shadow_rays, d_out.counters.shadow_rays);
-        assert!(
-            rays < before,
-            "{name}: {rays} shadow rays with portals, {before} without"
-        );
     }
 }
 

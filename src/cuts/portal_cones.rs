@@ -7,6 +7,7 @@
 use glam::{Vec3, Vec3A};
 
 use crate::embree::offset_scale;
+use crate::math::Aabb;
 use crate::scene::{PORTAL_SLACK, Portal};
 
 /// The most portals the cut's bound sees; a scene with more is bounded as if it had none
@@ -35,23 +36,36 @@ impl PortalCones {
     /// the sphere); `None` without portals, with more than [`MAX_PORTAL_CONES`], or where
     /// `p` is inside a sphere (there every direction may get out).
     pub fn new(portals: &[Portal], p: Vec3) -> Option<PortalCones> {
+        PortalCones::around(portals, Aabb::point(p))
+    }
+
+    /// The cones of `portals` from every point of `bbox` (a gather cluster's box): those of
+    /// its centre with each sphere widened by the box's half-diagonal, and the lift that of
+    /// the box's largest coordinates. A ray from a point q of the box through a portal's
+    /// sphere, moved to start at the centre c, passes within |c - q| of the same point of
+    /// the sphere: its direction is one from c through the sphere widened by |c - q|. For a
+    /// point, [`PortalCones::new`] (the same bits).
+    pub fn around(portals: &[Portal], bbox: Aabb) -> Option<PortalCones> {
         if portals.is_empty() || portals.len() > MAX_PORTAL_CONES {
             return None;
         }
+        let p = bbox.centre();
+        let spread = 0.5 * bbox.diagonal_squared().sqrt();
         let none = PortalCone {
             axis: Vec3A::Z,
             cos: -1.0,
             sin: 0.0,
         };
         let mut cones = [none; MAX_PORTAL_CONES];
-        let lift = offset_scale(p);
+        let lift = offset_scale(bbox.min.abs().max(bbox.max.abs()));
         for (cone, portal) in cones.iter_mut().zip(portals) {
             let (u, v) = (portal.u, portal.v);
             let centre = portal.corner + 0.5 * (u + v);
             // Half the longer diagonal, then the slack of each edge; 1e-5 of it for rounding.
             let radius = (0.5 * (u + v).length().max((u - v).length())
                 + PORTAL_SLACK as f32 * (u.length() + v.length())
-                + lift)
+                + lift
+                + spread)
                 * (1.0 + 1e-5);
             let to = centre - p;
             let distance = to.length();
@@ -142,6 +156,69 @@ mod tests {
             }
             prop_assert!(cones.may_pass(0.5 * (lo + hi), 0.5 * (hi - lo)));
         }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 100_000,
+            max_global_rejects: 100_000,
+            ..ProptestConfig::default()
+        })]
+
+        /// The same from any point of a box (a gather cluster's): the cones around the box
+        /// hold every direction a portal admits from a point in it.
+        #[test]
+        fn a_box_of_points_sees_every_direction_through_a_portal_from_any_of_them(
+            (portal, point, w, distance) in ray_through_portal(),
+            below in prop::array::uniform3(0.0f32..50.0),
+            above in prop::array::uniform3(0.0f32..50.0),
+        ) {
+            let q = point - distance * w;
+            prop_assume!(portal.admits(q, w));
+            let bbox = Aabb {
+                min: q - Vec3::from(below),
+                max: q + Vec3::from(above),
+            };
+            prop_assume!(bbox.contains(q));
+            let Some(cones) = PortalCones::around(&[portal], bbox) else {
+                return Ok(());
+            };
+            let w = Vec3A::from(w);
+            prop_assert!(cones.may_pass(w, Vec3A::ZERO));
+            prop_assert!(cones.admit(&[portal], q, w.into()));
+        }
+    }
+
+    #[test]
+    fn the_cones_of_a_point_are_those_of_its_box() {
+        let window = Portal {
+            corner: Vec3::new(-1.0, 2.0, 10.0),
+            u: Vec3::new(2.0, 0.0, 0.0),
+            v: Vec3::new(0.0, 2.0, 0.0),
+        };
+        let p = Vec3::new(0.3, -0.7, 1.1);
+        let (a, b) = (
+            PortalCones::new(&[window], p).unwrap(),
+            PortalCones::around(&[window], Aabb::point(p)).unwrap(),
+        );
+        let k = |c: &PortalCones| (c.cones[0].axis, c.cones[0].cos, c.cones[0].sin);
+        assert_eq!(k(&a), k(&b));
+        // A box around the point widens the cone; one that reaches into the portal's
+        // sphere has none.
+        let wide = PortalCones::around(
+            &[window],
+            Aabb {
+                min: p - Vec3::splat(0.5),
+                max: p + Vec3::splat(0.5),
+            },
+        )
+        .unwrap();
+        assert!(wide.cones[0].cos < a.cones[0].cos);
+        let reaching = Aabb {
+            min: Vec3::new(-0.5, -0.7, 1.1),
+            max: Vec3::new(0.5, 3.0, 10.0),
+        };
+        assert!(PortalCones::around(&[window], reaching).is_none());
     }
 
     #[test]

@@ -18,11 +18,12 @@ use super::cut::{CutStats, Term};
 use super::gather_receiver::GatherReceiver;
 use super::packed::{PackedNode, PackedTree, PackedTrees};
 use super::pending::{NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
+use super::portal_cones::PortalCones;
 use crate::color::luminance;
 use crate::embree::ShadowRay;
 use crate::gather::{GATHER_SETS, GatherForest, GatherNode, GatherTree};
 use crate::lighttree::{LightKind, LightTree, Node};
-use crate::scene::CutSettings;
+use crate::scene::{CutSettings, Portal};
 
 /// A pair of the cut.
 #[derive(Clone, Copy, Debug)]
@@ -237,12 +238,16 @@ fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
 /// exactly zero); `trace(rays, blocked)` traces a batch of those rays. The batches are made
 /// as the lightcut's are ([`select_cut`](super::select_cut)): the refinements of the
 /// sequential algorithm, the rays traced when an upper estimate counting pending ones as
-/// visible says stop.
+/// visible says stop. In a scene with `portals`, a pair of directional lights none of whose
+/// directions meets a portal from its gather tree's box is bounded by 0 and leaves the cut
+/// (each of its lights' rays would miss every portal: `ShadingPoint::directional`).
+#[allow(clippy::too_many_arguments)]
 pub fn select_product_cut<'g>(
     gather: &GatherForest<'g>,
     lights: &PackedTrees,
     settings: CutSettings,
     direct: f32,
+    portals: &[Portal],
     set_of: impl Fn(u32) -> usize,
     mut term: impl FnMut(u32, LightKind, u32) -> Option<Term>,
     mut trace: impl FnMut(&[ShadowRay], &mut [bool]),
@@ -265,6 +270,14 @@ pub fn select_product_cut<'g>(
         .collect();
     let mut receivers: Vec<Option<GatherReceiver>> =
         vec![None; gather.trees.iter().map(|t| t.nodes.len()).sum()];
+    // The portals from each gather tree's whole box, which holds every cluster of the tree:
+    // a pixel's points lie within its footprint (or its circle of confusion), so one set of
+    // cones per tree culls nearly what one per cluster would, for a handful per pixel.
+    let cones: Vec<Option<PortalCones>> = gather
+        .trees
+        .iter()
+        .map(|t| PortalCones::around(portals, t.nodes[t.root() as usize].bbox))
+        .collect();
     let mut stats = CutStats::default();
     SCRATCH.with_borrow_mut(|s| {
         s.heap.clear();
@@ -290,8 +303,16 @@ pub fn select_product_cut<'g>(
             let gn = &gtree.nodes[g as usize];
             let ln = &*at_times(ltree, l, record(packed, light_at), gn.time);
             let exact = gn.children.is_none() && ln.is_leaf();
+            let blocked = || {
+                ltree.kind == LightKind::Directional
+                    && cones[gt as usize]
+                        .as_ref()
+                        .is_some_and(|c| !c.may_pass(-ln.centre, ln.half))
+            };
             let bound = if exact {
                 0.0
+            } else if blocked() {
+                return;
             } else {
                 let r = receivers[offsets[gt as usize] + g as usize]
                     .get_or_insert_with(|| GatherReceiver::new(&receiver(gtree, g)));

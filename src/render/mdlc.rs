@@ -82,6 +82,7 @@ impl PixelIntegrator for Mdlc<'_> {
             // counts, so that a lit emitter is not refined to its last light for the few
             // lights it reflects.
             luminance(pixel.direct),
+            points[0].sp.portals,
             // A surface point draws the light representatives its eye ray would in lightcuts.
             |point| points[point as usize].set as usize,
             |point, kind, light| {
