@@ -20,7 +20,7 @@ use lightcuts::embree::{self, ShadowRay, Tracing};
 use lightcuts::lights::{LightSet, OrientedLight, area_lights};
 use lightcuts::lighttree::{LightKind, LightTrees};
 use lightcuts::sampling::{Rng, Stream};
-use lightcuts::scene::{Material, Scene};
+use lightcuts::scene::{Material, Portals, Scene};
 
 /// `n` oriented lights of random position, normal and colour in a 1,000-unit cube.
 fn oriented_lights(n: usize) -> LightSet {
@@ -86,7 +86,7 @@ fn bounds_and_cut(c: &mut Criterion) {
         &material,
         material.kd,
         false,
-        &[],
+        &Portals::default(),
     );
     let packed_node = &PackedNode::new(node);
     c.bench_function("bound: one oriented cluster at a point", |b| {

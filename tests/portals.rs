@@ -1,8 +1,9 @@
 //! Portals: the generated interiors declare their exterior openings, and culling the distant
 //! lights whose rays miss every opening changes no pixel of brute force (the culled rays were
 //! all blocked), while lightcuts and multidimensional lightcuts make the same cuts less their
-//! blocked clusters, with fewer shadow rays (lightcuts) and pairs (mdlc). Bad `[[portal]]`
-//! sections are refused naming their line.
+//! blocked clusters, with fewer shadow rays (lightcuts) and pairs (mdlc), also with more
+//! portals than the cut has cones (tested in groups). Bad `[[portal]]` sections are refused
+//! naming their line.
 
 mod common;
 
@@ -10,11 +11,22 @@ use std::path::Path;
 
 use common::{Dir, FLOOR_OBJ, render_fails};
 use lightcuts::render::{Pixels, Prepared, RenderOptions, RenderOutput, Selection, render};
-use lightcuts::scene::{Method, MethodSettings, Scene};
+use lightcuts::scene::{MAX_PORTAL_GROUPS, Method, MethodSettings, Portal, Portals, Scene};
 
-/// The scene at `path` at 64 x 48 and `spp` eye rays per pixel, with its portals or without
-/// them, prepared.
-fn prepared(path: &Path, portals: bool, spp: u32) -> Prepared {
+/// Which portals a scene is rendered with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Windows {
+    /// Those its file declares.
+    Declared,
+    /// Each of those as four quarters: grand-central's 24 become 96, more than the cut has
+    /// cones for, so that they are tested in groups.
+    Quartered,
+    /// None.
+    Open,
+}
+
+/// The scene at `path` at 64 x 48 and `spp` eye rays per pixel, with `windows`, prepared.
+fn prepared(path: &Path, windows: Windows, spp: u32) -> Prepared {
     let mut scene = Scene::load(path).unwrap();
     assert!(
         !scene.portals.is_empty(),
@@ -23,9 +35,23 @@ fn prepared(path: &Path, portals: bool, spp: u32) -> Prepared {
     );
     (scene.film.width, scene.film.height) = (64, 48);
     scene.film.spp = spp;
-    if !portals {
-        scene.portals.clear();
-    }
+    scene.portals = match windows {
+        Windows::Declared => scene.portals,
+        Windows::Quartered => {
+            let quarters = scene.portals.list().iter().flat_map(|p| {
+                let (u, v) = (0.5 * p.u, 0.5 * p.v);
+                [0.0, 1.0].into_iter().flat_map(move |s| {
+                    [0.0, 1.0].map(|t| Portal {
+                        corner: p.corner + s * u + t * v,
+                        u,
+                        v,
+                    })
+                })
+            });
+            Portals::new(quarters.collect())
+        }
+        Windows::Open => Portals::default(),
+    };
     Prepared::new(scene, 2).expect("prepares")
 }
 
@@ -48,8 +74,18 @@ fn the_generated_interiors_portals_cull_only_blocked_rays() {
         lightcuts::generate::generate(name, &dir.path(name), 0.01).unwrap();
         let path = dir.path(name).join("scene.toml");
         // Lightcuts one eye ray per pixel; mdlc a pixel's 4 gather points as one cut.
-        for (method, spp) in [(Method::Lightcuts, 1), (Method::Mdlc, 4)] {
-            let (with, without) = (prepared(&path, true, spp), prepared(&path, false, spp));
+        for (method, spp, windows) in [
+            (Method::Lightcuts, 1, Windows::Declared),
+            (Method::Mdlc, 4, Windows::Declared),
+            (Method::Lightcuts, 1, Windows::Quartered),
+        ] {
+            let (with, without) = (
+                prepared(&path, windows, spp),
+                prepared(&path, Windows::Open, spp),
+            );
+            if windows == Windows::Quartered && name == "grand-central" {
+                assert!(with.scene.portals.list().len() > MAX_PORTAL_GROUPS);
+            }
 
             // Brute force: every culled ray was blocked, so every pixel has the same bits.
             let (a, a_out) = run(&with, Method::Brute);
@@ -89,23 +125,26 @@ fn the_generated_interiors_portals_cull_only_blocked_rays() {
                 let within =
                     |tolerance: f32| (0..3).all(|k| (x[k] - y[k]).abs() <= tolerance * y[k]);
                 if !within(1e-4) {
-                    assert!(within(0.02), "{name}, {method:?}: {x:?} for {y:?}");
+                    assert!(
+                        within(0.02),
+                        "{name}, {method:?}, {windows:?}: {x:?} for {y:?}"
+                    );
                     near_ties += 1;
                 }
             }
             assert!(
                 near_ties * 100 <= c.len(),
-                "{name}, {method:?}: {near_ties} of {} pixels with another cut",
+                "{name}, {method:?}, {windows:?}: {near_ties} of {} pixels with another cut",
                 c.len()
             );
             assert!(
                 squared(&c) <= squared(&d),
-                "{name}, {method:?}: further from brute force"
+                "{name}, {method:?}, {windows:?}: further from brute force"
             );
             let sizes = |o: &RenderOutput| o.cut_sizes.iter().map(|&s| s as f64).sum::<f64>();
             assert!(
                 sizes(&c_out) < sizes(&d_out),
-                "{name}, {method:?}: no smaller cuts"
+                "{name}, {method:?}, {windows:?}: no smaller cuts"
             );
             // Lightcuts traces fewer rays; mdlc's pixels that stopped at max_cut (its cut
             // holds every pair of the pixel) may go on to trace more, so only its pairs are

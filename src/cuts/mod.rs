@@ -23,6 +23,6 @@ pub use cut::{
 };
 pub use packed::{LEAF, PackedNode, PackedTree, PackedTrees};
 pub use point::PointReceiver;
-pub use portal_cones::{MAX_PORTAL_CONES, PortalCones};
+pub use portal_cones::PortalCones;
 pub use product::select_product_cut;
 pub use reconstruction::{MAX_NEIGHBOURS, NeighbourScratch, Neighbours, SampleCut, SampleRecorder};

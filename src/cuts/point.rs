@@ -14,7 +14,7 @@ use super::portal_cones::PortalCones;
 use crate::color::luminance;
 use crate::lighttree::LightKind;
 use crate::math::{Aabb, Cone, exp_or_zero};
-use crate::scene::{Lobe, Material, Portal};
+use crate::scene::{Lobe, Material, Portals};
 
 /// A shading point as the cut's bounds see it.
 #[derive(Clone, Copy, Debug)]
@@ -53,7 +53,7 @@ impl<'a> PointReceiver<'a> {
         material: &'a Material,
         kd: Vec3,
         volume: bool,
-        portals: &[Portal],
+        portals: &Portals,
     ) -> PointReceiver<'a> {
         let frame = |axis: Vec3| {
             let f = ConeFrame::new(Cone::of(axis));
@@ -85,8 +85,8 @@ impl<'a> PointReceiver<'a> {
         }
     }
 
-    /// The portals' cones from the point, if the scene has portals (and at most
-    /// [`MAX_PORTAL_CONES`](super::MAX_PORTAL_CONES)).
+    /// The portals' cones from the point (one per group of portals), if the scene has
+    /// portals.
     pub fn portal_cones(&self) -> Option<&PortalCones> {
         self.portals.as_ref()
     }

@@ -8,13 +8,9 @@ use glam::{Vec3, Vec3A};
 
 use crate::embree::offset_scale;
 use crate::math::Aabb;
-use crate::scene::{PORTAL_SLACK, Portal};
+use crate::scene::{MAX_PORTAL_GROUPS, Portals};
 
-/// The most portals the cut's bound sees; a scene with more is bounded as if it had none
-/// (its lights' rays are still culled one by one).
-pub const MAX_PORTAL_CONES: usize = 32;
-
-/// One portal's cone from the point: unit axis, cosine and sine of the half-angle.
+/// One group of portals' cone from the point: unit axis, cosine and sine of the half-angle.
 #[derive(Clone, Copy, Debug)]
 struct PortalCone {
     axis: Vec3A,
@@ -25,17 +21,17 @@ struct PortalCone {
 /// The cones of a scene's portals from one point.
 #[derive(Clone, Copy, Debug)]
 pub struct PortalCones {
-    cones: [PortalCone; MAX_PORTAL_CONES],
+    cones: [PortalCone; MAX_PORTAL_GROUPS],
     len: usize,
 }
 
 impl PortalCones {
-    /// The cones of `portals` from the shading point `p`: each around the sphere that holds
-    /// the portal widened by its slack and by the lift of a shadow ray's origin off the
-    /// surface (a ray from the lifted origin through the portal is a ray from `p` through
-    /// the sphere); `None` without portals, with more than [`MAX_PORTAL_CONES`], or where
-    /// `p` is inside a sphere (there every direction may get out).
-    pub fn new(portals: &[Portal], p: Vec3) -> Option<PortalCones> {
+    /// The cones of `portals` from the shading point `p`, one per group: each around the
+    /// group's sphere (which holds its portals widened by their slack) widened by the lift of
+    /// a shadow ray's origin off the surface (a ray from the lifted origin through the portal
+    /// is a ray from `p` through the sphere); `None` without portals, or where `p` is inside
+    /// a sphere (there every direction may get out).
+    pub fn new(portals: &Portals, p: Vec3) -> Option<PortalCones> {
         PortalCones::around(portals, Aabb::point(p))
     }
 
@@ -45,8 +41,8 @@ impl PortalCones {
     /// sphere, moved to start at the centre c, passes within |c - q| of the same point of
     /// the sphere: its direction is one from c through the sphere widened by |c - q|. For a
     /// point, [`PortalCones::new`] (the same bits).
-    pub fn around(portals: &[Portal], bbox: Aabb) -> Option<PortalCones> {
-        if portals.is_empty() || portals.len() > MAX_PORTAL_CONES {
+    pub fn around(portals: &Portals, bbox: Aabb) -> Option<PortalCones> {
+        if portals.is_empty() {
             return None;
         }
         let p = bbox.centre();
@@ -56,17 +52,12 @@ impl PortalCones {
             cos: -1.0,
             sin: 0.0,
         };
-        let mut cones = [none; MAX_PORTAL_CONES];
+        let mut cones = [none; MAX_PORTAL_GROUPS];
         let lift = offset_scale(bbox.min.abs().max(bbox.max.abs()));
-        for (cone, portal) in cones.iter_mut().zip(portals) {
-            let (u, v) = (portal.u, portal.v);
-            let centre = portal.corner + 0.5 * (u + v);
-            // Half the longer diagonal, then the slack of each edge; 1e-5 of it for rounding.
-            let radius = (0.5 * (u + v).length().max((u - v).length())
-                + PORTAL_SLACK as f32 * (u.length() + v.length())
-                + lift
-                + spread)
-                * (1.0 + 1e-5);
+        for (cone, group) in cones.iter_mut().zip(portals.groups()) {
+            // 1e-5 of the radius for rounding.
+            let radius = (group.radius + lift + spread) * (1.0 + 1e-5);
+            let centre = group.centre;
             let to = centre - p;
             let distance = to.length();
             if distance <= radius {
@@ -81,20 +72,20 @@ impl PortalCones {
         }
         Some(PortalCones {
             cones,
-            len: portals.len(),
+            len: portals.groups().len(),
         })
     }
 
     /// Whether the ray from `origin` (a shadow ray's, lifted off the point these cones are
     /// from) along unit `dir` passes through one of `portals` (the ones these cones were made
-    /// of): [`Portal::admits`] for the portals whose cone holds `dir`, the others missed
-    /// for a dot product each.
-    pub fn admit(&self, portals: &[Portal], origin: Vec3, dir: Vec3) -> bool {
+    /// of): [`Portals::group_admits`] for the groups whose cone holds `dir`, the others
+    /// missed for a dot product each.
+    pub fn admit(&self, portals: &Portals, origin: Vec3, dir: Vec3) -> bool {
         let d = Vec3A::from(dir);
         self.cones[..self.len]
             .iter()
-            .zip(portals)
-            .any(|(k, portal)| d.dot(k.axis) >= k.cos - 1e-5 && portal.admits(origin, dir))
+            .zip(portals.groups())
+            .any(|(k, g)| d.dot(k.axis) >= k.cos - 1e-5 && portals.group_admits(g, origin, dir))
     }
 
     /// Whether a unit direction in the box of centre `centre` and half-extent `half`
@@ -120,7 +111,7 @@ impl PortalCones {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::ray_through_portal;
+    use crate::scene::{Portal, may_reach_infinity, ray_through_portal};
     use proptest::prelude::*;
 
     proptest! {
@@ -142,7 +133,7 @@ mod tests {
             // Made in f32, the ray may just miss a thin portal it grazes (see the portal's
             // own test): the cones must hold what `admits` lets through.
             prop_assume!(portal.admits(p, w));
-            let Some(cones) = PortalCones::new(&[portal], p) else {
+            let Some(cones) = PortalCones::new(&Portals::new(vec![portal]), p) else {
                 return Ok(());
             };
             // The box of w and some other unit directions.
@@ -180,12 +171,52 @@ mod tests {
                 max: q + Vec3::from(above),
             };
             prop_assume!(bbox.contains(q));
-            let Some(cones) = PortalCones::around(&[portal], bbox) else {
+            let Some(cones) = PortalCones::around(&Portals::new(vec![portal]), bbox) else {
                 return Ok(());
             };
             let w = Vec3A::from(w);
             prop_assert!(cones.may_pass(w, Vec3A::ZERO));
-            prop_assert!(cones.admit(&[portal], q, w.into()));
+            prop_assert!(cones.admit(&Portals::new(vec![portal]), q, w.into()));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 20_000,
+            max_global_rejects: 100_000,
+            ..ProptestConfig::default()
+        })]
+
+        /// Among many portals (more than a cone each), grouped: the group's cone still holds
+        /// every direction one of them admits, and the ray's test still finds it.
+        #[test]
+        fn a_direction_through_one_of_many_portals_passes_its_groups_cone(
+            (portal, point, w, distance) in ray_through_portal(),
+            others in prop::collection::vec(
+                (prop::array::uniform3(-100.0f32..100.0), prop::array::uniform3(-10.0f32..10.0)),
+                MAX_PORTAL_GROUPS..3 * MAX_PORTAL_GROUPS,
+            ),
+            at in 0usize..1000,
+        ) {
+            let p = point - distance * w;
+            prop_assume!(portal.admits(p, w));
+            let mut list: Vec<Portal> = others
+                .into_iter()
+                .map(|(corner, u)| Portal {
+                    corner: corner.into(),
+                    u: u.into(),
+                    v: Vec3::from(u).cross(Vec3::Z) + Vec3::Z,
+                })
+                .collect();
+            list.insert(at % list.len(), portal);
+            let portals = Portals::new(list);
+            prop_assert_eq!(portals.groups().len(), MAX_PORTAL_GROUPS);
+            prop_assert!(may_reach_infinity(&portals, p, w));
+            let Some(cones) = PortalCones::new(&portals, p) else {
+                return Ok(());
+            };
+            prop_assert!(cones.may_pass(Vec3A::from(w), Vec3A::ZERO));
+            prop_assert!(cones.admit(&portals, p, w));
         }
     }
 
@@ -198,15 +229,15 @@ mod tests {
         };
         let p = Vec3::new(0.3, -0.7, 1.1);
         let (a, b) = (
-            PortalCones::new(&[window], p).unwrap(),
-            PortalCones::around(&[window], Aabb::point(p)).unwrap(),
+            PortalCones::new(&Portals::new(vec![window]), p).unwrap(),
+            PortalCones::around(&Portals::new(vec![window]), Aabb::point(p)).unwrap(),
         );
         let k = |c: &PortalCones| (c.cones[0].axis, c.cones[0].cos, c.cones[0].sin);
         assert_eq!(k(&a), k(&b));
         // A box around the point widens the cone; one that reaches into the portal's
         // sphere has none.
         let wide = PortalCones::around(
-            &[window],
+            &Portals::new(vec![window]),
             Aabb {
                 min: p - Vec3::splat(0.5),
                 max: p + Vec3::splat(0.5),
@@ -218,7 +249,7 @@ mod tests {
             min: Vec3::new(-0.5, -0.7, 1.1),
             max: Vec3::new(0.5, 3.0, 10.0),
         };
-        assert!(PortalCones::around(&[window], reaching).is_none());
+        assert!(PortalCones::around(&Portals::new(vec![window]), reaching).is_none());
     }
 
     #[test]
@@ -228,14 +259,14 @@ mod tests {
             u: Vec3::new(2.0, 0.0, 0.0),
             v: Vec3::new(0.0, 2.0, 0.0),
         };
-        let cones = PortalCones::new(&[window], Vec3::ZERO).unwrap();
+        let cones = PortalCones::new(&Portals::new(vec![window]), Vec3::ZERO).unwrap();
         // Toward +z through the window, and toward -z away from it.
         assert!(cones.may_pass(Vec3A::new(0.0, 0.3, 1.0), Vec3A::splat(0.01)));
         assert!(!cones.may_pass(Vec3A::new(0.0, 0.3, -1.0), Vec3A::splat(0.1)));
         // A box round the origin holds every direction.
         assert!(cones.may_pass(Vec3A::ZERO, Vec3A::splat(0.1)));
         // No portals, or a point in one: no cones, no cull.
-        assert!(PortalCones::new(&[], Vec3::ZERO).is_none());
-        assert!(PortalCones::new(&[window], Vec3::new(0.0, 3.0, 10.0)).is_none());
+        assert!(PortalCones::new(&Portals::default(), Vec3::ZERO).is_none());
+        assert!(PortalCones::new(&Portals::new(vec![window]), Vec3::new(0.0, 3.0, 10.0)).is_none());
     }
 }

@@ -23,7 +23,7 @@ use crate::color::luminance;
 use crate::embree::ShadowRay;
 use crate::gather::{GATHER_SETS, GatherForest, GatherNode, GatherTree};
 use crate::lighttree::{LightKind, LightTree, Node};
-use crate::scene::{CutSettings, Portal};
+use crate::scene::{CutSettings, Portals};
 
 /// A pair of the cut.
 #[derive(Clone, Copy, Debug)]
@@ -247,7 +247,7 @@ pub fn select_product_cut<'g>(
     lights: &PackedTrees,
     settings: CutSettings,
     direct: f32,
-    portals: &[Portal],
+    portals: &Portals,
     set_of: impl Fn(u32) -> usize,
     mut term: impl FnMut(u32, LightKind, u32) -> Option<Term>,
     mut trace: impl FnMut(&[ShadowRay], &mut [bool]),

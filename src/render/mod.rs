@@ -62,7 +62,7 @@ use crate::embree::{OcclusionTime, Tracing, ticks};
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelSamples, Tile, Tiling};
 use crate::sampling::{Rng, Stream};
-use crate::scene::{Camera, Medium, MethodSettings, Placement, Portal};
+use crate::scene::{Camera, Medium, MethodSettings, Placement, Portals};
 
 /// Which pixels to render.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -468,7 +468,7 @@ fn integrator<'a>(
 /// sigma_s / (4 pi) (see [`ShadingPoint::in_medium`]).
 fn scattering_points<'a>(
     medium: &'a Medium,
-    portals: &'a [Portal],
+    portals: &'a Portals,
     eye: &SensorSample,
     tmax: f32,
     seed: u64,

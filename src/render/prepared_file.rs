@@ -384,6 +384,7 @@ fn check_scene(scene: &Scene) -> Result<(), String> {
     // A portal of NaNs would admit no ray: every distant light black, silently.
     if let Some(i) = scene
         .portals
+        .list()
         .iter()
         .position(|p| ![p.corner, p.u, p.v].iter().all(placed) || !p.spans_area())
     {
@@ -581,7 +582,8 @@ fn probe_scene(lights: &LightSet) -> Scene {
             corner: Vec3::ZERO,
             u: Vec3::X,
             v: Vec3::Y,
-        }],
+        }]
+        .into(),
         warnings: vec!["probe".into()],
         inputs: vec!["probe.toml".into()],
     }

@@ -9,7 +9,7 @@ use crate::embree::{Hit, Ray, ShadowRay};
 use crate::lights::{DirectionalLight, LightSet, OmniLight, OrientedLight};
 use crate::lighttree::LightKind;
 use crate::scene::{
-    ISOTROPIC_PHASE, Material, Medium, Portal, Scene, VOLUME_MATERIAL, may_reach_infinity,
+    ISOTROPIC_PHASE, Material, Medium, Portals, Scene, VOLUME_MATERIAL, may_reach_infinity,
 };
 
 /// A point being shaded.
@@ -41,7 +41,7 @@ pub struct ShadingPoint<'a> {
     pub medium: Option<&'a Medium>,
     /// The scene's portals ([`Portal`]): a directional light whose shadow ray passes through
     /// none of them is blocked without tracing it. Empty: every such ray is traced.
-    pub portals: &'a [Portal],
+    pub portals: &'a Portals,
     /// Whether this is a scattering point in the medium rather than a surface point. Its M
     /// is sigma_s times the isotropic phase function, with no cosine (see
     /// [`ShadingPoint::in_medium`]).
@@ -108,7 +108,7 @@ impl<'a> ShadingPoint<'a> {
         time: f32,
         tint: Vec3,
         medium: &'a Medium,
-        portals: &'a [Portal],
+        portals: &'a Portals,
     ) -> ShadingPoint<'a> {
         ShadingPoint {
             p,

@@ -36,7 +36,9 @@ pub use material::{Lobe, Material};
 pub use medium::{ISOTROPIC_PHASE, Medium, Placement, VOLUME_MATERIAL};
 #[cfg(test)]
 pub(crate) use portal::ray_through_portal;
-pub use portal::{PORTAL_SLACK, Portal, may_reach_infinity};
+pub use portal::{
+    MAX_PORTAL_GROUPS, PORTAL_SLACK, Portal, PortalGroup, Portals, may_reach_infinity,
+};
 pub use settings::{
     CutSettings, DEFAULT_SAMPLES, DEFAULT_WARD_FRACTION, Given, IndirectSettings, Method,
     MethodSettings, Origin, Settings,
@@ -122,7 +124,7 @@ pub struct Scene {
     /// `[medium]`, if it has a non-zero coefficient (a medium of zeros is no medium).
     pub medium: Option<Medium>,
     /// `[[portal]]`: where light from infinitely far away gets in (none: everywhere).
-    pub portals: Vec<Portal>,
+    pub portals: Portals,
     /// What the scene asks for that will not show, each naming its file (and line): MTL keys
     /// lightcuts does not read, a scene without lights. For the user; nothing depends on them.
     pub warnings: Vec<String>,

@@ -14,6 +14,7 @@ use crate::cuts::gather_receiver::GatherReceiver;
 use crate::cuts::packed::PackedNode;
 use crate::cuts::point::PointReceiver;
 use crate::sampling::{Rng, Stream};
+use crate::scene::Portals;
 
 const CASES: u32 = 100_000;
 const SLACK: f32 = 1e-4;
@@ -338,7 +339,7 @@ proptest! {
         let (x, mut n, wo) = (g.point(), g.unit(), g.unit());
         if n.dot(wo) < 0.0 { n = -n; }
         let general = Receiver::point(x, n, wo, &material, material.kd);
-        let receiver = PointReceiver::new(x, n, wo, &material, material.kd, false, &[]);
+        let receiver = PointReceiver::new(x, n, wo, &material, material.kd, false, &Portals::default());
         let count = 1 + g.0.below(6) as usize;
         let lights: Vec<_> = (0..count).map(|_| light(&mut g, kind)).collect();
         let node = node_of(&lights);
@@ -457,7 +458,7 @@ proptest! {
         }
         // One scattering point, as the per-point cut bounds it.
         let p = points[0];
-        let point = PointReceiver::new(p.0, Vec3::ZERO, p.1, material, kd(p.3), true, &[]);
+        let point = PointReceiver::new(p.0, Vec3::ZERO, p.1, material, kd(p.3), true, &Portals::default());
         let packed = PackedNode::new(&node);
         let at_point = point.bound(kind, &packed);
         let general = Receiver { bbox: Aabb::point(p.0), normal: sphere, view: Cone::of(p.1), material, kd: kd(p.3) };

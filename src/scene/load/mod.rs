@@ -138,7 +138,7 @@ impl Scene {
             Some(m) => medium_from_section(m, &geometry, &at)?,
         };
 
-        let portals = portals(&src, &file.portal)?;
+        let portals = portals(&src, &file.portal)?.into();
 
         let area_samples = &file.area_lights.samples;
         if let Some(why) = too_many_lights("[area_lights] samples", *area_samples.get_ref() as u64)
