@@ -147,14 +147,6 @@ mod tests {
             }
             prop_assert!(cones.may_pass(0.5 * (lo + hi), 0.5 * (hi - lo)));
         }
-    }
-
-    proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 100_000,
-            max_global_rejects: 100_000,
-            ..ProptestConfig::default()
-        })]
 
         /// The same from any point of a box (a gather cluster's): the cones around the box
         /// hold every direction a portal admits from a point in it.
