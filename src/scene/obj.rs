@@ -124,27 +124,29 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
 }
 
 /// Checks every vertex, texture coordinate, normal and face line; returns the `mtllib` lines.
+/// Allocation-free on lines that pass: with a vector of each line's words, Grand Central's
+/// 42 MB OBJ took a median 1.32 s to load instead of 1.16 s (docs/benchmarks.md, issue 14,
+/// "The OBJ's check").
 fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
     let mut mtllibs = Vec::new();
     let (mut nv, mut nvt, mut nvn) = (0i64, 0i64, 0i64);
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
-        let content = raw.split('#').next().unwrap_or("");
+        let content = raw.find('#').map_or(raw, |hash| &raw[..hash]);
         let mut words = content.split_whitespace();
         let Some(key) = words.next() else { continue };
+        // The count first, then each number: a line of too few or too many is reported as
+        // such, whatever its words.
         let numbers = |what: &str, min: usize, max: usize, limit: f32| -> Result<()> {
-            let values: Vec<&str> = content.split_whitespace().skip(1).collect();
-            if values.len() < min || values.len() > max {
+            let count = words.clone().count();
+            if count < min || count > max {
                 return Err(Error::at_line(
                     path,
                     line,
-                    format!(
-                        "{what} needs {min} to {max} numbers, found {}",
-                        values.len()
-                    ),
+                    format!("{what} needs {min} to {max} numbers, found {count}"),
                 ));
             }
-            for v in values {
+            for v in words.clone() {
                 let x: f32 = v.parse().map_err(|_| {
                     Error::at_line(path, line, format!("{what}: '{v}' is not a number"))
                 })?;
@@ -182,19 +184,18 @@ fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
                 nvn += 1;
             }
             "f" => {
-                let corners: Vec<&str> = words.collect();
-                if corners.len() < 3 {
+                let count = words.clone().count();
+                if count < 3 {
                     return Err(Error::at_line(
                         path,
                         line,
-                        format!("face needs at least 3 vertices, found {}", corners.len()),
+                        format!("face needs at least 3 vertices, found {count}"),
                     ));
                 }
-                for corner in corners {
-                    for (slot, (part, count, what)) in corner
+                for corner in words {
+                    for (slot, (part, (count, what))) in corner
                         .split('/')
                         .zip([(nv, "vertex"), (nvt, "texture coordinate"), (nvn, "normal")])
-                        .map(|(p, (c, w))| (p, c, w))
                         .enumerate()
                     {
                         if part.is_empty() && slot > 0 {
