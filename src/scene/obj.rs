@@ -123,18 +123,104 @@ pub fn load_obj(path: &Path) -> Result<ObjMesh> {
     Ok(mesh)
 }
 
+/// Bytes of OBJ text per parallel task of the check.
+const CHECK_CHUNK_BYTES: usize = 1 << 20;
+
 /// Checks every vertex, texture coordinate, normal and face line; returns the `mtllib` lines.
-/// Allocation-free on lines that pass: with a vector of each line's words, Grand Central's
-/// 42 MB OBJ took a median 1.32 s to load instead of 1.16 s (docs/benchmarks.md, issue 14,
-/// "The OBJ's check").
 fn check_obj_text(path: &Path, text: &str) -> Result<Vec<(usize, String)>> {
+    check_obj_chunks(path, text, CHECK_CHUNK_BYTES)
+}
+
+/// What the lines before a point of an OBJ file hold: lines, and vertices, texture
+/// coordinates and normals defined.
+#[derive(Clone, Copy, Debug, Default)]
+struct Counts {
+    lines: usize,
+    v: i64,
+    vt: i64,
+    vn: i64,
+}
+
+/// [`check_obj_text`] in pieces of about `chunk_bytes` (whole lines) in parallel. A line's
+/// check depends on what came before it only through the counts of vertices, texture
+/// coordinates and normals its faces may refer to (and its number): a first pass counts
+/// them per piece, a second checks each piece from the counts before it, and the first
+/// piece with an error gives it, so that the error is the one a check line by line from the
+/// top would stop at.
+fn check_obj_chunks(path: &Path, text: &str, chunk_bytes: usize) -> Result<Vec<(usize, String)>> {
+    use rayon::prelude::*;
+    let mut pieces = Vec::new();
+    let mut rest = text;
+    while !rest.is_empty() {
+        let cut = match rest
+            .get(chunk_bytes.min(rest.len())..)
+            .and_then(|t| t.find('\n'))
+        {
+            Some(i) => chunk_bytes + i + 1,
+            None if rest.len() <= chunk_bytes => rest.len(),
+            // A cut inside a UTF-8 character: to the next newline from the start instead.
+            None => rest.find('\n').map_or(rest.len(), |i| i + 1),
+        };
+        let (piece, tail) = rest.split_at(cut.min(rest.len()));
+        pieces.push(piece);
+        rest = tail;
+    }
+    let counts: Vec<Counts> = pieces.par_iter().map(|p| count_lines(p)).collect();
+    let starts = counts.iter().scan(Counts::default(), |at, c| {
+        let start = *at;
+        *at = Counts {
+            lines: at.lines + c.lines,
+            v: at.v + c.v,
+            vt: at.vt + c.vt,
+            vn: at.vn + c.vn,
+        };
+        Some(start)
+    });
+    let starts: Vec<Counts> = starts.collect();
+    let checked: Vec<Result<Vec<(usize, String)>>> = pieces
+        .par_iter()
+        .zip(starts)
+        .map(|(piece, start)| check_lines(path, piece, start))
+        .collect();
     let mut mtllibs = Vec::new();
-    let (mut nv, mut nvt, mut nvn) = (0i64, 0i64, 0i64);
+    for piece in checked {
+        mtllibs.extend(piece?);
+    }
+    Ok(mtllibs)
+}
+
+/// The statement of an OBJ line: its first word, comments removed, and the rest.
+fn statement(raw: &str) -> (Option<&str>, std::str::SplitWhitespace<'_>, &str) {
+    let content = raw.find('#').map_or(raw, |hash| &raw[..hash]);
+    let mut words = content.split_whitespace();
+    (words.next(), words, content)
+}
+
+/// The lines of `text` and the vertices, texture coordinates and normals they define.
+fn count_lines(text: &str) -> Counts {
+    let mut counts = Counts::default();
+    for raw in text.lines() {
+        counts.lines += 1;
+        match statement(raw).0 {
+            Some("v") => counts.v += 1,
+            Some("vt") => counts.vt += 1,
+            Some("vn") => counts.vn += 1,
+            _ => {}
+        }
+    }
+    counts
+}
+
+/// The check of the lines of `text`, which follow what `start` counts. Allocation-free on
+/// lines that pass: with a vector of each line's words, Grand Central's 42 MB OBJ took a
+/// median 1.32 s to load instead of 1.16 s (docs/benchmarks.md, issue 14, "The OBJ's check").
+fn check_lines(path: &Path, text: &str, start: Counts) -> Result<Vec<(usize, String)>> {
+    let mut mtllibs = Vec::new();
+    let (mut nv, mut nvt, mut nvn) = (start.v, start.vt, start.vn);
     for (i, raw) in text.lines().enumerate() {
-        let line = i + 1;
-        let content = raw.find('#').map_or(raw, |hash| &raw[..hash]);
-        let mut words = content.split_whitespace();
-        let Some(key) = words.next() else { continue };
+        let line = start.lines + i + 1;
+        let (key, words, content) = statement(raw);
+        let Some(key) = key else { continue };
         // The count first, then each number: a line of too few or too many is reported as
         // such, whatever its words.
         let numbers = |what: &str, min: usize, max: usize, limit: f32| -> Result<()> {
@@ -432,6 +518,34 @@ mod tests {
         for one_or_two in ["Kd 0.5", "Ke 17", "Kd 0.5 0.5", "Ks 1 1 1 1"] {
             let e = mtl(&format!("newmtl a\n{one_or_two}\n")).unwrap_err();
             assert_eq!(line_of(e), Some(2), "{one_or_two}");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2_000))]
+
+        /// The check in pieces says what the check of the whole says: the same `mtllib` lines,
+        /// or the same first error, for OBJ texts of good and bad lines cut anywhere.
+        #[test]
+        fn the_check_in_pieces_is_the_check_of_the_whole(
+            lines in proptest::collection::vec(0usize..15, 0..60),
+            crlf in proptest::bool::ANY,
+            piece in 1usize..40,
+        ) {
+            // "g façade" puts a two-byte character where a piece may be cut.
+            const LINES: [&str; 15] = [
+                "v 1 2 3", "v 0.5 -1 2 # a comment", "vt 0 1", "vn 0 0 1", "f 1 2 3",
+                "f -1 -2 -3", "f 1/1 2/1 3/1", "f 1//1 2//1 3//1", "# only a comment", "",
+                "mtllib a b.mtl", "v 1 nan 3", "f 1 2 9", "v 1 2", "g façade",
+            ];
+            let end = if crlf { "\r\n" } else { "\n" };
+            let text: String = lines.iter().map(|&l| format!("{}{end}", LINES[l])).collect();
+            let path = Path::new("t.obj");
+            let show = |r: Result<Vec<(usize, String)>>| r.map_err(|e| e.to_string());
+            proptest::prop_assert_eq!(
+                show(check_obj_chunks(path, &text, piece)),
+                show(check_obj_chunks(path, &text, usize::MAX))
+            );
         }
     }
 }
