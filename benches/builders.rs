@@ -218,7 +218,9 @@ fn composition(name: &str, prepared: &Prepared, pixels: usize) {
             0,
             |kind, light| {
                 let t = sp.cut_term(&prepared.lights, kind, light, None)?;
-                sources.push(source_index(prepared, kind, light));
+                if t.2.is_some() {
+                    sources.push(source_index(prepared, kind, light));
+                }
                 Some(t)
             },
             |batch, blocked| {

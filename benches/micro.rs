@@ -104,7 +104,7 @@ fn bounds_and_cut(c: &mut Criterion) {
                 0,
                 |kind, i| {
                     let mg = unoccluded(&lights, kind, i as usize, x, n, material.kd);
-                    Some((mg, 0.0, ShadowRay::to_point(x, n, x + Vec3::Y)))
+                    Some((mg, 0.0, Some(ShadowRay::to_point(x, n, x + Vec3::Y))))
                 },
                 |_, blocked| blocked.fill(false),
             )

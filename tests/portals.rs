@@ -160,6 +160,53 @@ fn the_generated_interiors_portals_cull_only_blocked_rays() {
     }
 }
 
+/// Relative RMSE of `image` against `reference`: per pixel the luminance of the absolute
+/// difference over the reference's, floored at 1% of the mean (as `lightcuts compare`).
+fn relative_rmse(reference: &[[f32; 3]], image: &[[f32; 3]]) -> f64 {
+    let lum = |c: [f32; 3]| 0.2126 * c[0] as f64 + 0.7152 * c[1] as f64 + 0.0722 * c[2] as f64;
+    let floor = 0.01 * reference.iter().map(|&c| lum(c)).sum::<f64>() / reference.len() as f64;
+    let sum: f64 = reference
+        .iter()
+        .zip(image)
+        .map(|(&r, &x)| {
+            let e = lum([0, 1, 2].map(|k| (x[k] - r[k]).abs())) / lum(r).max(floor);
+            e * e
+        })
+        .sum();
+    (sum / reference.len() as f64).sqrt()
+}
+
+/// A reconstruction cut takes a cluster's visibility from its neighbouring samples' cuts
+/// where at least two of them know it and agree. Sky clusters that pass through no portal
+/// at a sample (left out of its cut for a zero bound, or their representative's ray never
+/// traced) are known blocked there: taken as unknown, those samples abstained, and two that
+/// saw the sky through a window outvoted the shadow at the point between them (the full
+/// kitchen went from 2.4% to 6.6% relative RMSE against brute force, the worst pixel off by
+/// 193%). With the portals, reconstruction must be as close to brute force as without them:
+/// its cuts differ only by the blocked clusters they leave out, and at near ties (see above),
+/// so within 2% of the error without (the samples' abstentions made it 18% worse here).
+#[test]
+fn reconstruction_cuts_take_the_sky_outside_the_portals_as_blocked() {
+    for name in ["kitchen", "grand-central"] {
+        let dir = Dir::new();
+        lightcuts::generate::generate(name, &dir.path(name), 0.01).unwrap();
+        let path = dir.path(name).join("scene.toml");
+        let (with, without) = (
+            prepared(&path, Windows::Declared, 1),
+            prepared(&path, Windows::Open, 1),
+        );
+        let (reference, _) = run(&with, Method::Brute);
+        let (c, _) = run(&with, Method::Reconstruction);
+        let (d, _) = run(&without, Method::Reconstruction);
+        let (e_with, e_without) = (relative_rmse(&reference, &c), relative_rmse(&reference, &d));
+        eprintln!("{name}: reconstruction {e_with:.5} with portals, {e_without:.5} without");
+        assert!(
+            e_with <= 1.02 * e_without,
+            "{name}: reconstruction {e_with:.5} from brute force with portals, {e_without:.5} without"
+        );
+    }
+}
+
 #[test]
 fn a_portal_without_area_or_with_a_non_finite_corner_is_refused_naming_its_line() {
     let dir = Dir::new();

@@ -6,7 +6,9 @@ use std::collections::BinaryHeap;
 use glam::Vec3;
 
 use super::packed::{PackedNode, PackedTrees};
-use super::pending::{KNOWN_VISIBLE, NO_RAY, PendingRays, heap_bound, heap_key, heap_slot};
+use super::pending::{
+    KNOWN_BLOCKED, KNOWN_VISIBLE, NO_RAY, PendingRays, heap_bound, heap_key, heap_slot,
+};
 use super::point::PointReceiver;
 use crate::color::luminance;
 use crate::embree::ShadowRay;
@@ -30,8 +32,10 @@ pub struct CutStats {
 }
 
 /// What a representative light gives the cut at a shading point: M * G (per channel), the
-/// luminance of the M * G that VPL clamping took from it, and its shadow ray.
-pub type Term = (Vec3, f32, ShadowRay);
+/// luminance of the M * G that VPL clamping took from it, and its shadow ray, `None` where
+/// the light is known to be blocked without one (a directional light whose ray would pass
+/// through none of the scene's portals).
+pub type Term = (Vec3, f32, Option<ShadowRay>);
 
 /// What a cut knows of a new cluster's visibility before any shadow ray: reconstruction
 /// cuts (Walter et al. 2005, section 5) take it from the cuts of neighbouring image samples.
@@ -57,6 +61,10 @@ pub enum Fate {
     /// In the final cut with nothing traced: its representative's M * G is exactly zero
     /// (or it was known blocked), so visibility was never asked.
     Untested,
+    /// Not made: a directional cluster whose directions meet none of the portals' cones
+    /// from the point (bound 0), so that every one of its lights is blocked there. Given
+    /// only to an observer that records, after the clusters made.
+    Outside,
 }
 
 /// A cluster the cut made, in the order made (its index is its slot).
@@ -140,6 +148,8 @@ struct Scratch {
     settled: Vec<u32>,
     /// The representatives' shadow rays.
     rays: PendingRays,
+    /// The clusters left out for passing through no portal, for an observer that records.
+    outside: Vec<Made>,
 }
 
 impl Scratch {
@@ -216,6 +226,7 @@ pub fn select_cut_observed<O: CutObserver>(
         s.clusters.clear();
         s.settled.clear();
         s.rays.clear();
+        s.outside.clear();
         let mut total = Vec3::ZERO;
         // Makes the cluster of `node` (tree `t`, its packed record `n` and bound `bound`),
         // refining the cluster in slot `parent` ([`NO_PARENT`] for a root), with the
@@ -245,7 +256,9 @@ pub fn select_cut_observed<O: CutObserver>(
                     shared
                 }
                 None => match term(tree.kind(), tree.tree.representative(node, set)) {
-                    Some((mg, clamped, r)) => match known {
+                    // What the point itself knows outweighs what its neighbours say.
+                    Some((mg, clamped, None)) => (mg, clamped, KNOWN_BLOCKED),
+                    Some((mg, clamped, Some(r))) => match known {
                         Known::Visible => (mg, clamped, KNOWN_VISIBLE),
                         _ => (mg, clamped, s.rays.push(r, slot)),
                     },
@@ -276,6 +289,23 @@ pub fn select_cut_observed<O: CutObserver>(
                 s.settled.push(slot);
             }
         };
+        // Notes the node of bound zero (tree `t`, its packed record `n`) that `parent`
+        // ([`NO_PARENT`] for a root) would have made, if it is zero for passing through
+        // no portal: all its lights are known blocked, which a record must say.
+        let left_out = |s: &mut Scratch, t: usize, node: u32, n: &PackedNode, parent: u32| {
+            let kind = trees.by_kind[t]
+                .as_ref()
+                .expect("clusters come from existing trees")
+                .kind();
+            if receiver.outside_portals(kind, n) {
+                s.outside.push(Made {
+                    tree: t as u8,
+                    node,
+                    parent: (parent != NO_PARENT).then_some(parent),
+                    fate: Fate::Outside,
+                });
+            }
+        };
         // The bound of a node given its bound `b` as a cluster (0 for a light, which is
         // exact); `None` when the cluster cannot contribute, so that it takes no place in the
         // cut and no shadow ray.
@@ -293,8 +323,8 @@ pub fn select_cut_observed<O: CutObserver>(
         for (t, tree) in trees.by_kind.iter().enumerate() {
             if let Some(tree) = tree {
                 let b = receiver.bound(tree.kind(), &tree.root);
-                if let Some(bound) = settle(&tree.root, b, &mut stats) {
-                    visit(
+                match settle(&tree.root, b, &mut stats) {
+                    Some(bound) => visit(
                         s,
                         t,
                         tree.root_id,
@@ -303,7 +333,11 @@ pub fn select_cut_observed<O: CutObserver>(
                         None,
                         NO_PARENT,
                         &mut total,
-                    );
+                    ),
+                    None if O::RECORDS => {
+                        left_out(s, t, tree.root_id, &tree.root, NO_PARENT);
+                    }
+                    None => {}
                 }
             }
         }
@@ -332,7 +366,12 @@ pub fn select_cut_observed<O: CutObserver>(
                 let bounds = [0, 1].map(|k| settle(&pair[k], b[k], &mut stats));
                 let parent_light = tree.tree.representative(parent.node, set);
                 for ((&child, n), bound) in parent.children.iter().zip(pair).zip(bounds) {
-                    let Some(bound) = bound else { continue };
+                    let Some(bound) = bound else {
+                        if O::RECORDS {
+                            left_out(s, t, child, n, heap_slot(top));
+                        }
+                        continue;
+                    };
                     let shares = tree.tree.representative(child, set) == parent_light;
                     let shared = shares.then_some((parent.rep_mg, parent.rep_clamped, parent.ray));
                     visit(s, t, child, n, bound, shared, heap_slot(top), &mut total);
@@ -376,7 +415,7 @@ pub fn select_cut_observed<O: CutObserver>(
                 in_cut[slot as usize] = true;
             }
             let rays = &s.rays;
-            observer.finished(&mut s.clusters.iter().zip(in_cut).map(|(c, in_cut)| Made {
+            let made = s.clusters.iter().zip(in_cut).map(|(c, in_cut)| Made {
                 tree: c.tree,
                 node: c.node,
                 parent: (c.parent != NO_PARENT).then_some(c.parent),
@@ -386,7 +425,8 @@ pub fn select_cut_observed<O: CutObserver>(
                     _ if rays.visible(c.ray) => Fate::Visible,
                     _ => Fate::Blocked,
                 },
-            }));
+            });
+            observer.finished(&mut made.chain(s.outside.iter().copied()));
         }
         (radiance, stats)
     })

@@ -13,6 +13,14 @@ pub const NO_RAY: u32 = u32::MAX;
 /// A member's ray when its representative is known to be visible without one (a
 /// reconstruction cut's interpolated visibility).
 pub const KNOWN_VISIBLE: u32 = u32::MAX - 1;
+/// A member's ray when its representative is known to be blocked without one: its shadow
+/// ray would pass through none of the scene's portals.
+pub const KNOWN_BLOCKED: u32 = u32::MAX - 2;
+
+/// Whether `ray` names a shadow ray (not [`NO_RAY`], [`KNOWN_VISIBLE`] or [`KNOWN_BLOCKED`]).
+fn is_ray(ray: u32) -> bool {
+    ray < KNOWN_BLOCKED
+}
 
 /// The shadow rays of a cut's representatives, in the order they were asked for.
 #[derive(Default)]
@@ -44,10 +52,10 @@ impl PendingRays {
         self.rays.len() as u32 - 1
     }
 
-    /// Member `owner` (a refined member's child) keeps ray `ray` (or [`NO_RAY`] or
-    /// [`KNOWN_VISIBLE`]).
+    /// Member `owner` (a refined member's child) keeps ray `ray` (or [`NO_RAY`],
+    /// [`KNOWN_VISIBLE`] or [`KNOWN_BLOCKED`]).
     pub fn hand_over(&mut self, ray: u32, owner: u32) {
-        if ray < KNOWN_VISIBLE {
+        if is_ray(ray) {
             self.owners[ray as usize] = owner;
         }
     }
@@ -62,7 +70,7 @@ impl PendingRays {
     /// upper estimate) or when it is known visible.
     pub fn value(&self, ray: u32, estimate: Vec3) -> Vec3 {
         match self.blocked.get(ray as usize) {
-            _ if ray == NO_RAY => Vec3::ZERO,
+            _ if ray == NO_RAY || ray == KNOWN_BLOCKED => Vec3::ZERO,
             _ if ray == KNOWN_VISIBLE => estimate,
             Some(true) => Vec3::ZERO,
             _ => estimate,
@@ -71,12 +79,12 @@ impl PendingRays {
 
     /// Whether `ray` is a shadow ray not yet traced.
     pub fn pending(&self, ray: u32) -> bool {
-        ray < KNOWN_VISIBLE && ray as usize >= self.blocked.len()
+        is_ray(ray) && ray as usize >= self.blocked.len()
     }
 
     /// Whether `ray` was traced and found unblocked, or is known visible.
     pub fn visible(&self, ray: u32) -> bool {
-        ray == KNOWN_VISIBLE || (ray != NO_RAY && !self.blocked[ray as usize])
+        ray == KNOWN_VISIBLE || (is_ray(ray) && !self.blocked[ray as usize])
     }
 
     /// Traces the pending rays that still decide a member's estimate as one batch with

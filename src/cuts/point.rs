@@ -168,14 +168,22 @@ impl<'a> PointReceiver<'a> {
         }
     }
 
+    /// Whether the node's lights are directional and their directions meet none of the
+    /// portals' cones from the point: every one of them is blocked here (bound 0).
+    pub fn outside_portals(&self, kind: LightKind, node: &PackedNode) -> bool {
+        kind == LightKind::Directional
+            && self
+                .portals
+                .as_ref()
+                .is_some_and(|cones| !cones.may_pass(-node.centre, node.half))
+    }
+
     /// The bound from the node's two cosine bounds (see [`lanes`](Self::lanes)).
     fn combine(&self, kind: LightKind, node: &PackedNode, emitter: f32, normal: f32) -> f32 {
         let p = self.p;
         let g = match kind {
-            LightKind::Directional => match &self.portals {
-                Some(cones) if !cones.may_pass(-node.centre, node.half) => return 0.0,
-                _ => 1.0,
-            },
+            LightKind::Directional if self.outside_portals(kind, node) => return 0.0,
+            LightKind::Directional => 1.0,
             LightKind::Omni => {
                 let d2 = node.distance_squared(p);
                 if d2 > 0.0 { 1.0 / d2 } else { f32::INFINITY }

@@ -330,8 +330,9 @@ pub fn select_product_cut<'g>(
                     (mg, clamped, ray)
                 }
                 _ => match term(rep.0, ltree.kind, rep.1) {
-                    Some((mg, clamped, r)) => (mg, clamped, s.rays.push(r, slot)),
-                    None => (Vec3::ZERO, 0.0, NO_RAY),
+                    Some((mg, clamped, Some(r))) => (mg, clamped, s.rays.push(r, slot)),
+                    // Known blocked (no portal admits its ray) or M * G exactly zero.
+                    Some((_, _, None)) | None => (Vec3::ZERO, 0.0, NO_RAY),
                 },
             };
             let p = Pair {

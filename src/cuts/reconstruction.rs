@@ -5,7 +5,11 @@
 //! a node in the cut as its representative's shadow ray found it; a node above the cut
 //! (refined there) visible if everything under it in the cut was, blocked if everything
 //! was, mixed otherwise. A node below a sample's cut takes its cut ancestor's answer, and
-//! a node the sample never made (its bound was zero there) is unknown.
+//! a node the sample never made (its bound was zero there) is unknown, unless its bound was
+//! zero because its directions meet none of the scene's portals: then it is blocked. So is a
+//! node whose representative's ray passes through no portal. (Taken as unknown, a blocked
+//! sky would abstain, and two samples that see the sky would outvote the point's own shadow:
+//! the kitchen's relative RMSE went from 2.4% to 6.6%.)
 //!
 //! At a shading point near some samples, the cut is selected as Lightcuts selects it (the
 //! same bounds, threshold and representatives), and as each cluster is made the samples are
@@ -72,6 +76,7 @@ impl SampleCut {
                 Fate::Visible => Some(State::Visible),
                 Fate::Blocked => Some(State::Blocked),
                 Fate::Untested => Some(State::Unknown),
+                Fate::Outside => Some(State::Blocked),
             })
             .collect();
         let mut children = vec![0u8; made.len()];
@@ -99,8 +104,8 @@ impl SampleCut {
         };
         for ((m, s), &n) in made.iter().zip(&state).zip(&children) {
             let s = match s {
-                // A refined node with a child of zero bound (never made) holds lights
-                // nothing was learnt of.
+                // A refined node with a child of zero bound (never made, and not for
+                // passing through no portal) holds lights nothing was learnt of.
                 Some(_) if m.fate == Fate::Refined && n < 2 => State::AboveMixed,
                 Some(s) => *s,
                 None => State::AboveMixed,
@@ -277,6 +282,27 @@ mod tests {
         assert_eq!(s.state(1, 0), State::AboveMixed);
         assert_eq!(s.state(1, 7), State::Visible);
         assert_eq!(s.state(1, 8), State::Unknown);
+    }
+
+    #[test]
+    fn a_cluster_outside_the_portals_is_blocked_and_counts_as_made() {
+        // Root 0 refined into 1 (visible) and 2 (left out: no portal); root 0 of the
+        // directional tree refined into 5 and 6, both left out.
+        let s = SampleCut::new(&[
+            made(0, 0, None, Fate::Refined),
+            made(2, 0, None, Fate::Refined),
+            made(0, 1, Some(0), Fate::Visible),
+            made(0, 2, Some(0), Fate::Outside),
+            made(2, 5, Some(1), Fate::Outside),
+            made(2, 6, Some(1), Fate::Outside),
+        ]);
+        assert_eq!(s.state(0, 2), State::Blocked);
+        // Both children are known: mixed for what they say, not for a child never made.
+        assert_eq!(s.state(0, 0), State::AboveMixed);
+        assert_eq!(s.state(2, 0), State::AboveBlocked);
+        // Two such samples drop the sky's root at a point between them.
+        let mut n = Neighbours::new(&[&s, &s], NeighbourScratch::default());
+        assert_eq!(n.known(0, None, 2, 0), Known::Blocked);
     }
 
     #[test]

@@ -39,7 +39,7 @@ pub struct ShadingPoint<'a> {
     /// The medium, if the scene has one: every shadow ray is attenuated by its
     /// transmittance.
     pub medium: Option<&'a Medium>,
-    /// The scene's portals ([`Portal`]): a directional light whose shadow ray passes through
+    /// The scene's portals ([`Portals`](crate::scene::Portals)): a directional light whose shadow ray passes through
     /// none of them is blocked without tracing it. Empty: every such ray is traced.
     pub portals: &'a Portals,
     /// Whether this is a scattering point in the medium rather than a surface point. Its M
@@ -169,9 +169,10 @@ impl<'a> ShadingPoint<'a> {
     }
 
     /// [`term`](Self::term) as a cut takes it: M * G, the luminance clamping took from it,
-    /// and the shadow ray; a directional light's ray tested against the portals' `cones`
-    /// from this point where the cut has them ([`PointReceiver::portal_cones`]), the same
-    /// verdict for a dot product per portal.
+    /// and the shadow ray, `None` for a directional light whose ray passes through none of
+    /// the portals (known blocked: a reconstruction cut's samples must say so, not abstain).
+    /// The ray is tested against the portals' `cones` from this point where the cut has them
+    /// ([`PointReceiver::portal_cones`]), the same verdict for a dot product per portal.
     pub fn cut_term(
         &self,
         lights: &LightSet,
@@ -179,13 +180,14 @@ impl<'a> ShadingPoint<'a> {
         index: u32,
         cones: Option<&PortalCones>,
     ) -> Option<Term> {
-        let term = match kind {
-            LightKind::Directional => {
-                self.directional_seen(&lights.directional[index as usize], cones)
-            }
-            _ => self.term(lights, kind, index),
-        };
-        term.map(|t| (t.mg, luminance(t.clamped), t.ray))
+        match kind {
+            LightKind::Directional => self
+                .directional_seen(&lights.directional[index as usize], cones)
+                .map(|(t, out)| (t.mg, luminance(t.clamped), out.then_some(t.ray))),
+            _ => self
+                .term(lights, kind, index)
+                .map(|t| (t.mg, luminance(t.clamped), Some(t.ray))),
+        }
     }
 
     /// Calls `f(flat, term, intensity)` for every light of `lights` whose M * G is not exactly
@@ -276,15 +278,17 @@ impl<'a> ShadingPoint<'a> {
     /// no ray need be traced to know).
     pub fn directional(&self, light: &DirectionalLight) -> Option<LightTerm> {
         self.directional_seen(light, None)
+            .and_then(|(term, out)| out.then_some(term))
     }
 
-    /// [`directional`](Self::directional), the portals tested through their `cones` from
-    /// this point where given.
+    /// M * G of a directional light and its shadow ray, none where M * G is zero, and
+    /// whether the ray passes through one of the scene's portals (always, in a scene without
+    /// them), tested through their `cones` from this point where given.
     fn directional_seen(
         &self,
         light: &DirectionalLight,
         cones: Option<&PortalCones>,
-    ) -> Option<LightTerm> {
+    ) -> Option<(LightTerm, bool)> {
         let wi = -light.direction;
         let mg = self.material_term(wi) * self.attenuation(wi, f32::INFINITY);
         if !nonzero(mg) {
@@ -295,11 +299,12 @@ impl<'a> ShadingPoint<'a> {
             Some(cones) => cones.admit(self.portals, ray.origin(), wi),
             None => may_reach_infinity(self.portals, ray.origin(), wi),
         };
-        out.then_some(LightTerm {
+        let term = LightTerm {
             mg,
             clamped: Vec3::ZERO,
             ray,
-        })
+        };
+        Some((term, out))
     }
 }
 

@@ -267,7 +267,7 @@ pub fn cos_bound(axes: Cone, v: Aabb) -> f32 {
 ///
 /// In the frame of +e_i or -e_i the box needs no rotation: its i-th coordinate is the third
 /// axis (negated for -e_i) and the other two are the lateral ones, so that the largest i-th
-/// component is [`max_signed_cos`] of the box with e_i as its axis, and the smallest the
+/// component is `max_signed_cos` of the box with e_i as its axis, and the smallest the
 /// negated one with -e_i. The three axes go in the lanes of one SIMD vector, each lane by the
 /// operations of `max_signed_cos` in its order (the same bits): the Ward lobe's bound takes
 /// this box for every cluster it bounds.
