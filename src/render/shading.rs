@@ -39,8 +39,9 @@ pub struct ShadingPoint<'a> {
     /// The medium, if the scene has one: every shadow ray is attenuated by its
     /// transmittance.
     pub medium: Option<&'a Medium>,
-    /// The scene's portals ([`Portals`](crate::scene::Portals)): a directional light whose shadow ray passes through
-    /// none of them is blocked without tracing it. Empty: every such ray is traced.
+    /// The scene's portals ([`Portals`](crate::scene::Portals)): a directional light whose
+    /// shadow ray passes through none of them is blocked without tracing it. Empty: every
+    /// such ray is traced.
     pub portals: &'a Portals,
     /// Whether this is a scattering point in the medium rather than a surface point. Its M
     /// is sigma_s times the isotropic phase function, with no cosine (see
