@@ -5,7 +5,7 @@
 //! the same pixels.
 //!
 //!     cargo bench --bench builders -- [SCENE...] [--pixels N] [--greedy] [--radius R,R,...]
-//!         [--composition] [--cache DIR] [--seeds K]
+//!         [--composition] [--anatomy] [--cache DIR] [--seeds K]
 //!
 //! Scenes: `room` (the 20,000-light room of tests/common), `kitchen` and `grand-central`
 //! (`lightcuts generate`, written to a temporary folder), `cornell-1m` (the Cornell box with
@@ -16,6 +16,8 @@
 //! (superlinear: minutes on the kitchen). `--composition` prints, for the default builder, what
 //! the cuts of the shading points that stop at `max_cut` spend their shadow rays on, by light
 //! source, against the other shading points, and how many of those rays are blocked.
+//! `--anatomy` splits the default builder's error at the pixels' centres by tree and by what
+//! an estimate gets wrong, M * G or visibility (see [`anatomy`]), for each tree seed.
 //! `--cache DIR` keeps brute force's pixels there (`SCENE-PIXELS.sparse`) and reads them back
 //! on later runs: the reference does not depend on the builder. `--seeds K` (default 1)
 //! renders with K independent sets of representatives (tree seeds 1 to K; the clustering does
@@ -29,7 +31,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::{Vec2, Vec3};
-use lightcuts::cuts::{CutSettings, PackedTrees, select_cut};
+use lightcuts::color::luminance;
+use lightcuts::cuts::{
+    CutObserver, CutSettings, Fate, Known, Made, PackedTrees, select_cut, select_cut_observed,
+};
 use lightcuts::embree::Tracing;
 use lightcuts::image::{PixelSamples, compare, read_sparse, write_sparse};
 use lightcuts::lights::{LightKind, LightSet, OrientedLight, Source};
@@ -37,6 +42,7 @@ use lightcuts::lighttree::{Builder, LightTrees, RADIUS};
 use lightcuts::render::{Prepared, RenderOptions, Selection, ShadingPoint, render};
 use lightcuts::sampling::{Rng, Stream};
 use lightcuts::scene::{Method, Scene};
+use rayon::prelude::*;
 
 const SCENES: [&str; 5] = [
     "room",
@@ -52,6 +58,7 @@ struct Args {
     greedy: bool,
     radii: Vec<usize>,
     composition: bool,
+    anatomy: bool,
     cache: Option<PathBuf>,
     seeds: u64,
 }
@@ -63,6 +70,7 @@ fn args() -> Args {
         greedy: false,
         radii: vec![8, RADIUS, 32],
         composition: false,
+        anatomy: false,
         cache: None,
         seeds: 1,
     };
@@ -73,6 +81,7 @@ fn args() -> Args {
             "--pixels" => args.pixels = it.next().and_then(|v| v.parse().ok()).expect("--pixels N"),
             "--greedy" => args.greedy = true,
             "--composition" => args.composition = true,
+            "--anatomy" => args.anatomy = true,
             "--seeds" => args.seeds = it.next().and_then(|v| v.parse().ok()).expect("--seeds K"),
             "--cache" => args.cache = Some(it.next().expect("--cache DIR").into()),
             "--radius" => {
@@ -255,6 +264,228 @@ fn composition(name: &str, prepared: &Prepared, pixels: usize) {
     }
 }
 
+/// The estimators [`anatomy`] sets against the exact sums, in report order.
+const ESTIMATORS: [&str; 3] = [
+    "the cut's",
+    "M * G exact",
+    "M * G exact, lights through no portal left out",
+];
+
+/// One shading point's final cut under each estimator: per tree (in [`LightKind`] order) the
+/// exact sum over its clusters' lights, each estimator's sum, and the light terms the exact
+/// M * G costs beyond the cut's.
+struct PointAnatomy {
+    at: (u32, u32),
+    exact: [Vec3; 3],
+    estimates: [[Vec3; 3]; ESTIMATORS.len()],
+    extra_terms: u64,
+}
+
+/// What the cut's clusters at one shading point `sp` give under each estimator.
+fn point_anatomy(
+    prepared: &Prepared,
+    packed: &PackedTrees,
+    sp: &ShadingPoint,
+    at: (u32, u32),
+) -> PointAnatomy {
+    let lights = &prepared.lights;
+    let mut made = Recorder(Vec::new());
+    select_cut_observed(
+        packed,
+        &sp.point_receiver(),
+        CutSettings::default(),
+        0,
+        |kind, light| sp.cut_term(lights, kind, light, None),
+        |batch, blocked| prepared.rays.occluded_by(Tracing::Single, batch, blocked),
+        &mut made,
+    );
+    let mut a = PointAnatomy {
+        at,
+        exact: [Vec3::ZERO; 3],
+        estimates: [[Vec3::ZERO; 3]; ESTIMATORS.len()],
+        extra_terms: 0,
+    };
+    for (slot, m) in made.0.iter().enumerate() {
+        // Refined clusters are not in the cut; a cluster outside the portals has no light
+        // that can reach the point.
+        if matches!(m.fate, Fate::Refined | Fate::Outside) {
+            continue;
+        }
+        let tree = packed.by_kind[m.tree as usize]
+            .as_ref()
+            .expect("a cut's clusters come from its trees")
+            .tree;
+        let t = m.tree as usize;
+        // Each light of the cluster: its unshadowed contribution, whether its ray passes
+        // through a portal (it has one), and whether it is visible.
+        let mut stack = vec![m.node];
+        let mut terms = Vec::new();
+        let mut rays = Vec::new();
+        while let Some(n) = stack.pop() {
+            if let Some(children) = tree.nodes[n as usize].children {
+                stack.extend(children);
+            } else if let Some((mg, _, ray)) = sp.cut_term(lights, tree.kind, n, None) {
+                terms.push((mg * tree.nodes[n as usize].intensity, ray.is_some()));
+                rays.extend(ray);
+            }
+        }
+        let mut blocked = vec![false; rays.len()];
+        prepared
+            .rays
+            .occluded_by(Tracing::Single, &rays, &mut blocked);
+        let mut blocked = blocked.into_iter();
+        let members: Vec<Member> = terms
+            .into_iter()
+            .map(|(contribution, through)| Member {
+                contribution,
+                through,
+                visible: through && !blocked.next().unwrap_or(true),
+            })
+            .collect();
+        a.exact[t] += members
+            .iter()
+            .filter(|l| l.visible)
+            .map(|l| l.contribution)
+            .sum::<Vec3>();
+        // The cut's estimate: the representative's M * G times the cluster's intensity, if
+        // the representative is visible.
+        if m.fate == Fate::Visible {
+            let rep = tree.representative(m.node, 0);
+            let (mg, _, _) = sp
+                .cut_term(lights, tree.kind, rep, None)
+                .expect("a visible representative has a term");
+            a.estimates[0][t] += mg * tree.nodes[m.node as usize].intensity;
+        }
+        if tree.nodes[m.node as usize].children.is_some() {
+            a.extra_terms += members.len() as u64;
+        }
+        // The exact unshadowed sum times the visibility of one light drawn in proportion to
+        // the luminance of its unshadowed contribution: in luminance, the expected value is
+        // the exact sum of the visible contributions, whatever M * G does over the cluster.
+        let seed = prepared.scene.seed;
+        for (e, through_only) in [(1, false), (2, true)] {
+            let pool: Vec<&Member> = members
+                .iter()
+                .filter(|l| l.through || !through_only)
+                .collect();
+            let total: Vec3 = pool.iter().map(|l| l.contribution).sum();
+            let weight = luminance(total);
+            if weight <= 0.0 {
+                continue;
+            }
+            let key = [at.0 as u64, at.1 as u64, slot as u64, e as u64];
+            let mut u = Rng::new(seed, Stream::LightTree, &key).next_f32() * weight;
+            let drawn = pool
+                .iter()
+                .find(|l| {
+                    u -= luminance(l.contribution);
+                    u < 0.0
+                })
+                .unwrap_or(pool.last().expect("a positive weight has lights"));
+            if drawn.visible {
+                a.estimates[e][t] += total;
+            }
+        }
+    }
+    a
+}
+
+/// A light of a cluster in the cut, as [`point_anatomy`] sees it.
+struct Member {
+    /// Its unshadowed contribution: M * G times its intensity.
+    contribution: Vec3,
+    /// Whether its shadow ray passes through a portal (always, in a scene without portals).
+    through: bool,
+    /// Whether it is seen.
+    visible: bool,
+}
+
+/// Keeps what became of every cluster a cut made.
+struct Recorder(Vec<Made>);
+
+impl CutObserver for Recorder {
+    fn known(&mut self, _: u32, _: Option<u32>, _: usize, _: u32) -> Known {
+        Known::Unknown
+    }
+    const RECORDS: bool = true;
+    fn finished(&mut self, made: &mut dyn Iterator<Item = Made>) {
+        self.0.extend(made);
+    }
+}
+
+/// Where the cut's error at the pixels' centres comes from (issue 10: grand-central's error
+/// target). Each cluster of the final cut is set against the exact sum over its lights
+/// (every light's shadow ray traced; what brute force gives at that point) under three
+/// estimators: the cut's own (the representative's M * G and visibility times the cluster's
+/// intensity); M * G exact (the sum of the lights' unshadowed contributions, times the
+/// visibility of one light drawn in proportion to its unshadowed contribution: unbiased,
+/// its error visibility's alone); and that with the lights whose shadow ray passes through
+/// no portal left out of the sum and the draw (they are known blocked). The relative RMSE of
+/// each, with every tree's error and with one tree's alone (the others exact).
+fn anatomy(name: &str, seed: u64, prepared: &Prepared, pixels: usize) {
+    let film = prepared.scene.film;
+    let camera = prepared.scene.camera();
+    let packed = PackedTrees::new(prepared.trees());
+    let mut chosen = Selection::Subset(pixels)
+        .pixels(film.width, film.height, 1)
+        .expect("pixels fit");
+    chosen.sort_by_key(|&(x, y)| (y, x));
+    let points: Vec<PointAnatomy> = chosen
+        .par_iter()
+        .filter_map(|&(x, y)| {
+            let ray = camera.ray(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            let hit = prepared.rays.intersect(&ray)?;
+            let sp = ShadingPoint::new(&prepared.scene, &ray, &hit);
+            Some(point_anatomy(prepared, &packed, &sp, (x, y)))
+        })
+        .collect();
+    let image = |f: &dyn Fn(&PointAnatomy) -> Vec3| PixelSamples {
+        frame_width: film.width as usize,
+        frame_height: film.height as usize,
+        pixels: points
+            .iter()
+            .map(|p| (p.at.0, p.at.1, f(p).to_array()))
+            .collect(),
+    };
+    let exact = image(&|p| p.exact.iter().sum());
+    let rmse = |test: PixelSamples| {
+        100.0
+            * compare(&exact, &test, 0.02)
+                .expect("same frame")
+                .relative_rmse
+    };
+    let n = points.len().max(1) as f64;
+    if seed == 1 {
+        println!(
+            "\n{name}: the cut's relative RMSE at {} pixels' centres against the exact sums, by estimator and by tree whose error counts\n",
+            points.len()
+        );
+        println!(
+            "| tree seed | estimator | all trees | omni only | oriented only | directional only | light terms per shading point beyond the cut's |"
+        );
+        println!("|---|---|---|---|---|---|---|");
+    }
+    for (e, label) in ESTIMATORS.iter().enumerate() {
+        let all = rmse(image(&|p| p.estimates[e].iter().sum()));
+        let one: Vec<String> = (0..3)
+            .map(|t| {
+                let only =
+                    image(&|p| p.exact.iter().sum::<Vec3>() - p.exact[t] + p.estimates[e][t]);
+                format!("{:.2}%", rmse(only))
+            })
+            .collect();
+        let terms = if e == 0 {
+            0.0
+        } else {
+            points.iter().map(|p| p.extra_terms).sum::<u64>() as f64 / n
+        };
+        println!(
+            "| {seed} | {label} | {all:.2}% | {} | {terms:.0} |",
+            one.join(" | ")
+        );
+    }
+}
+
 fn main() {
     let args = args();
     let dir = common::Dir::new();
@@ -266,6 +497,19 @@ fn main() {
         let (prepared, pixels) = prepare(name, &dir, args.pixels);
         if args.composition {
             composition(name, &prepared, pixels);
+            continue;
+        }
+        if args.anatomy {
+            for seed in 1..=args.seeds.max(1) {
+                let (run, _) = prepare(name, &dir, args.pixels);
+                run.set_trees(LightTrees::build_with(
+                    &run.lights,
+                    seed,
+                    1,
+                    Builder::default(),
+                ));
+                anatomy(name, seed, &run, pixels);
+            }
             continue;
         }
         let bvh = prepared.bvh_seconds;
