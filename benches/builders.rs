@@ -265,15 +265,10 @@ fn composition(name: &str, prepared: &Prepared, pixels: usize) {
 }
 
 /// The estimators [`anatomy`] sets against the exact sums, in report order.
-const ESTIMATORS: [&str; 8] = [
+const ESTIMATORS: [&str; 3] = [
     "the cut's",
     "M * G exact",
     "M * G exact, lights through no portal left out",
-    "RIS over 2 sets",
-    "RIS over 4 sets",
-    "RIS over 8 sets",
-    "children's representatives, one ray",
-    "grandchildren's representatives, one ray",
 ];
 
 /// One shading point's final cut under each estimator: per tree (in [`LightKind`] order) the
@@ -368,92 +363,6 @@ fn point_anatomy(
         // the luminance of its unshadowed contribution: in luminance, the expected value is
         // the exact sum of the visible contributions, whatever M * G does over the cluster.
         let seed = prepared.scene.seed;
-        for (e, k) in [(3, 2), (4, 4), (5, 8)] {
-            let cands: Vec<(Vec3, Option<Option<lightcuts::embree::ShadowRay>>)> = (0..k)
-                .map(|s| {
-                    let rep = tree.representative(m.node, s);
-                    match sp.cut_term(lights, tree.kind, rep, None) {
-                        Some((mg, _, Some(ray))) => {
-                            (mg * tree.nodes[m.node as usize].intensity, Some(Some(ray)))
-                        }
-                        Some((_, _, None)) => (Vec3::ZERO, None),
-                        None => (Vec3::ZERO, None),
-                    }
-                })
-                .collect();
-            let weight: f32 = cands.iter().map(|c| luminance(c.0)).sum();
-            if weight <= 0.0 {
-                continue;
-            }
-            let key = [at.0 as u64, at.1 as u64, slot as u64, 100 + e as u64];
-            let mut u = Rng::new(seed, Stream::LightTree, &key).next_f32() * weight;
-            let drawn = cands
-                .iter()
-                .find(|c| {
-                    u -= luminance(c.0);
-                    u < 0.0 && luminance(c.0) > 0.0
-                })
-                .unwrap_or_else(|| cands.iter().rev().find(|c| luminance(c.0) > 0.0).unwrap());
-            let visible = match drawn.1 {
-                Some(Some(ray)) => {
-                    let mut b = [false];
-                    prepared.rays.occluded_by(Tracing::Single, &[ray], &mut b);
-                    !b[0]
-                }
-                _ => false,
-            };
-            if visible {
-                a.estimates[e][t] += drawn.0 / luminance(drawn.0) * (weight / k as f32);
-            }
-        }
-        for (e, depth) in [(6, 1), (7, 2)] {
-            // The clusters `depth` levels below (a light stays itself), each with its set-0
-            // representative's unshadowed estimate; the ray of one of them, drawn in
-            // proportion to its estimate, decides the visibility of their sum.
-            let mut strata = vec![m.node];
-            for _ in 0..depth {
-                strata = strata
-                    .iter()
-                    .flat_map(|&n| match tree.nodes[n as usize].children {
-                        Some([a, b]) => vec![a, b],
-                        None => vec![n],
-                    })
-                    .collect();
-            }
-            let cands: Vec<(Vec3, Option<lightcuts::embree::ShadowRay>)> = strata
-                .iter()
-                .map(|&g| {
-                    let rep = tree.representative(g, 0);
-                    match sp.cut_term(lights, tree.kind, rep, None) {
-                        Some((mg, _, Some(ray))) => {
-                            (mg * tree.nodes[g as usize].intensity, Some(ray))
-                        }
-                        _ => (Vec3::ZERO, None),
-                    }
-                })
-                .collect();
-            let total: Vec3 = cands.iter().map(|c| c.0).sum();
-            let weight = luminance(total);
-            if weight <= 0.0 {
-                continue;
-            }
-            let key = [at.0 as u64, at.1 as u64, slot as u64, 200 + e as u64];
-            let mut u = Rng::new(seed, Stream::LightTree, &key).next_f32() * weight;
-            let drawn = cands
-                .iter()
-                .find(|c| {
-                    u -= luminance(c.0);
-                    u < 0.0 && luminance(c.0) > 0.0
-                })
-                .unwrap_or_else(|| cands.iter().rev().find(|c| luminance(c.0) > 0.0).unwrap());
-            let mut b = [false];
-            prepared
-                .rays
-                .occluded_by(Tracing::Single, &[drawn.1.unwrap()], &mut b);
-            if !b[0] {
-                a.estimates[e][t] += total;
-            }
-        }
         for (e, through_only) in [(1, false), (2, true)] {
             let pool: Vec<&Member> = members
                 .iter()
@@ -511,15 +420,8 @@ impl CutObserver for Recorder {
 /// intensity); M * G exact (the sum of the lights' unshadowed contributions, times the
 /// visibility of one light drawn in proportion to its unshadowed contribution: unbiased,
 /// its error visibility's alone); and that with the lights whose shadow ray passes through
-/// no portal left out of the sum and the draw (they are known blocked). Then estimators that
-/// trace one shadow ray per cluster at the cost of more light terms: resampled importance
-/// sampling (RIS) over the cluster's representatives in 2, 4 and 8 sets (the trees are drawn
-/// with 8; set 0 is the cut's), one of them drawn in proportion to its estimate, whose ray
-/// decides the mean of their estimates; and the representatives of the cluster's children
-/// (grandchildren), each times its own cluster's intensity, one of them drawn the same
-/// way, whose ray decides their sum. Representatives whose ray passes through no portal count
-/// as zero in those. The relative RMSE of each, with every tree's error and with one tree's
-/// alone (the others exact).
+/// no portal left out of the sum and the draw (they are known blocked). The relative RMSE of
+/// each, with every tree's error and with one tree's alone (the others exact).
 fn anatomy(name: &str, seed: u64, prepared: &Prepared, pixels: usize) {
     let film = prepared.scene.film;
     let camera = prepared.scene.camera();
@@ -603,7 +505,7 @@ fn main() {
                 run.set_trees(LightTrees::build_with(
                     &run.lights,
                     seed,
-                    8,
+                    1,
                     Builder::default(),
                 ));
                 anatomy(name, seed, &run, pixels);
