@@ -14,12 +14,16 @@ use crate::sampling::{Rng, Stream};
 use crate::scene::Material;
 
 /// The search radius of the locally-ordered builder for gather trees. A pixel's tree is
-/// rebuilt for every pixel: on the depth-of-field scene at 64 gather points per pixel (160 x
-/// 120), building with exact greedy clustering took 40% of mdlc's time, the locally-ordered
-/// builder at radius 4, 8 and 16 renders in 2.91, 3.17 and 3.78 s against greedy's 5.36 s
-/// for the same shadow rays per pixel (84.1 against 84.0) and errors within their noise
-/// (docs/benchmarks.md, "Multidimensional lightcuts").
-const GATHER_RADIUS: usize = 8;
+/// rebuilt for every pixel, and at radius 8 the search for nearest neighbours took a quarter of
+/// mdlc's time on the depth-of-field scene at 64 gather points per pixel (perf). At radius 2
+/// that scene's 320 x 240 frame renders in 2.66 s against 3.25 s at radius 8, the kitchen's
+/// in 11.89 s against 13.59 s (medians of 4, alternating), for the same shadow rays per pixel
+/// to 1% and the same product-graph nodes visited on the room to 0.1%; its relative RMSE
+/// against brute force was lower than radius 8's in 13 of 23 settings and at most 0.06 points
+/// higher in the others (the Cornell box, the depth-of-field scene, the kitchen and the room:
+/// the spread of the trees' draws of representatives); docs/benchmarks.md, "The gather trees'
+/// search radius".
+const GATHER_RADIUS: usize = 2;
 
 /// Independent sets of representatives of a gather tree. A cut pairs one gather cluster with
 /// many light clusters; were they all to use the same representative point, their errors
