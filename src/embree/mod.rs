@@ -7,6 +7,7 @@
 mod clock;
 mod device;
 mod packet;
+mod quads;
 mod ray;
 mod scene;
 

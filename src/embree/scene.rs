@@ -6,6 +6,7 @@ use glam::Vec3;
 
 use super::clock;
 use super::device::Device;
+use super::quads::{self, Pair};
 use super::ray::{Hit, Ray, ShadowRay};
 use super::sys;
 use crate::error::{Error, Result};
@@ -13,17 +14,25 @@ use crate::error::{Error, Result};
 /// Embree's "no geometry" id, `RTC_INVALID_GEOMETRY_ID` (a macro bindgen cannot translate).
 const INVALID_ID: u32 = u32::MAX;
 
-/// A committed triangle scene: one Embree geometry holding every triangle, so that a hit's
-/// primitive id is the triangle's index in the arrays given to `new`.
+/// A committed triangle scene. The triangles go to Embree as quads where consecutive ones pair
+/// up (see [`quads`](super::quads)) and as triangles otherwise; a hit is reported under the
+/// triangle's index in the arrays given to `new`, with that triangle's own barycentrics.
 pub struct Scene {
     pub(super) raw: sys::RTCScene,
     /// Triangles in the scene.
     pub(super) triangles: usize,
-    /// With motion: for each geometry id, the scene indices of its triangles (static ones
-    /// first, then the moving ones). Empty without motion: one geometry, in the given order.
-    prims: Vec<Vec<u32>>,
+    /// For each Embree geometry id, what its primitives are in the scene's triangles.
+    parts: Vec<Part>,
     /// Keeps the device alive for as long as the scene.
     _device: Arc<Device>,
+}
+
+/// The primitives of one Embree geometry.
+enum Part {
+    /// Triangles, by their scene indices.
+    Triangles(Vec<u32>),
+    /// Pairs of scene triangles, one quad each.
+    Quads(Vec<Pair>),
 }
 
 // SAFETY: a committed Embree scene is immutable and Embree allows concurrent queries on it from
@@ -39,9 +48,9 @@ impl Scene {
     /// `motion` is empty for a static scene, or holds each vertex's displacement over the
     /// shutter (scene units): vertex i is at `positions[i]` at shutter open (ray time 0) and
     /// moves linearly to `positions[i] + motion[i]` at close (ray time 1). The triangles with
-    /// a moving vertex go into a second geometry with two time steps (Embree interpolates
-    /// linearly between them, `rtcSetGeometryTimeStepCount`), so that a static scene, and the
-    /// static part of a moving one, pay nothing for motion.
+    /// a moving vertex go into geometries of their own with two time steps (Embree
+    /// interpolates linearly between them, `rtcSetGeometryTimeStepCount`), so that a static
+    /// scene, and the static part of a moving one, pay nothing for motion.
     pub fn new(
         device: Arc<Device>,
         positions: &[Vec3],
@@ -69,7 +78,7 @@ impl Scene {
         let mut scene = Scene {
             raw,
             triangles: triangles.len(),
-            prims: Vec::new(),
+            parts: Vec::new(),
             _device: device,
         };
         // SAFETY: `scene.raw` is a live scene of this device.
@@ -77,21 +86,26 @@ impl Scene {
             sys::rtcSetSceneFlags(scene.raw, sys::RTC_SCENE_FLAG_ROBUST);
             sys::rtcSetSceneBuildQuality(scene.raw, sys::RTC_BUILD_QUALITY_HIGH);
         }
-        if moving.is_empty() {
-            // One geometry in the given order: a hit's primitive id is the triangle's index.
-            scene.attach(positions, &[], triangles)?;
+        let closing: Vec<Vec3> = if moving.is_empty() {
+            Vec::new()
         } else {
-            let pick = |ids: &[u32]| -> Vec<[u32; 3]> {
-                ids.iter().map(|&i| triangles[i as usize]).collect()
-            };
-            let closing: Vec<Vec3> = positions.iter().zip(motion).map(|(p, d)| *p + *d).collect();
-            for (ids, closing) in [(fixed, &[][..]), (moving, &closing[..])] {
-                if ids.is_empty() {
+            positions.iter().zip(motion).map(|(p, d)| *p + *d).collect()
+        };
+        for (ids, closing) in [(fixed, &[][..]), (moving, &closing[..])] {
+            let (pairs, single) = quads::pair(triangles, &ids);
+            let quad_indices: Vec<u32> = pairs.iter().flat_map(|p| p.quad).collect();
+            let tri_indices: Vec<u32> =
+                single.iter().flat_map(|&i| triangles[i as usize]).collect();
+            for (part, indices) in [
+                (Part::Quads(pairs), quad_indices),
+                (Part::Triangles(single), tri_indices),
+            ] {
+                if indices.is_empty() {
                     continue;
                 }
-                let id = scene.attach(positions, closing, &pick(&ids))?;
-                debug_assert_eq!(id as usize, scene.prims.len());
-                scene.prims.push(ids);
+                let id = scene.attach(positions, closing, &part, &indices)?;
+                debug_assert_eq!(id as usize, scene.parts.len());
+                scene.parts.push(part);
             }
         }
         // SAFETY: a live scene; after this call it is never modified again.
@@ -100,16 +114,24 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Attaches one triangle geometry to the uncommitted scene: static, or with a second time
-    /// step at `closing` (the vertices at shutter close) when that is not empty. Returns its
-    /// geometry id.
-    fn attach(&self, positions: &[Vec3], closing: &[Vec3], triangles: &[[u32; 3]]) -> Result<u32> {
-        if triangles.is_empty() {
-            return Ok(0);
-        }
+    /// Attaches one geometry of `part`'s kind to the uncommitted scene, its primitives'
+    /// vertex `indices` flattened (four a quad, three a triangle): static, or with a second
+    /// time step at `closing` (the vertices at shutter close) when that is not empty. Returns
+    /// its geometry id.
+    fn attach(
+        &self,
+        positions: &[Vec3],
+        closing: &[Vec3],
+        part: &Part,
+        indices: &[u32],
+    ) -> Result<u32> {
+        let (kind, format, corners) = match part {
+            Part::Quads(_) => (sys::RTC_GEOMETRY_TYPE_QUAD, sys::RTC_FORMAT_UINT4, 4),
+            Part::Triangles(_) => (sys::RTC_GEOMETRY_TYPE_TRIANGLE, sys::RTC_FORMAT_UINT3, 3),
+        };
         let device = &self._device;
         // SAFETY: a live device; the geometry is released below after attaching it.
-        let geom = unsafe { sys::rtcNewGeometry(device.raw, sys::RTC_GEOMETRY_TYPE_TRIANGLE) };
+        let geom = unsafe { sys::rtcNewGeometry(device.raw, kind) };
         device.check("rtcNewGeometry")?;
         let steps: &[&[Vec3]] = if closing.is_empty() {
             &[positions]
@@ -117,9 +139,9 @@ impl Scene {
             &[positions, closing]
         };
         // SAFETY: `geom` is a live, uncommitted geometry; Embree allocates each buffer (with
-        // the padding it needs) for exactly the number of float3 / uint3 items we ask for, and
-        // we write exactly that many, through pointers it returned non-null. Slot k of the
-        // vertex buffer is time step k (set before the buffers, as Embree requires).
+        // the padding it needs) for exactly the number of float3 / uint3 / uint4 items we ask
+        // for, and we write exactly that many, through pointers it returned non-null. Slot k
+        // of the vertex buffer is time step k (set before the buffers, as Embree requires).
         unsafe {
             sys::rtcSetGeometryTimeStepCount(geom, steps.len() as u32);
             for (slot, vertices) in steps.iter().enumerate() {
@@ -140,22 +162,20 @@ impl Scene {
                     buffer.add(i).write(p.to_array());
                 }
             }
-            let indices = sys::rtcSetNewGeometryBuffer(
+            let buffer = sys::rtcSetNewGeometryBuffer(
                 geom,
                 sys::RTC_BUFFER_TYPE_INDEX,
                 0,
-                sys::RTC_FORMAT_UINT3,
-                12,
-                triangles.len(),
-            ) as *mut [u32; 3];
-            if indices.is_null() {
+                format,
+                4 * corners,
+                indices.len() / corners,
+            ) as *mut u32;
+            if buffer.is_null() {
                 sys::rtcReleaseGeometry(geom);
                 device.check("rtcSetNewGeometryBuffer")?;
                 return Err(Error::Embree("cannot allocate geometry buffers".into()));
             }
-            for (i, t) in triangles.iter().enumerate() {
-                indices.add(i).write(*t);
-            }
+            std::ptr::copy_nonoverlapping(indices.as_ptr(), buffer, indices.len());
             sys::rtcCommitGeometry(geom);
             let id = sys::rtcAttachGeometry(self.raw, geom);
             sys::rtcReleaseGeometry(geom);
@@ -200,15 +220,15 @@ impl Scene {
         // Embree's unnormalised Ng points to the counter-clockwise front side (checked by the
         // test below), which is what `Hit::ng` promises.
         let ng = Vec3::new(rayhit.hit.Ng_x, rayhit.hit.Ng_y, rayhit.hit.Ng_z).normalize_or_zero();
-        let prim = match self.prims.get(rayhit.hit.geomID as usize) {
-            Some(ids) => ids[rayhit.hit.primID as usize],
-            None => rayhit.hit.primID,
+        let (prim, u, v) = match &self.parts[rayhit.hit.geomID as usize] {
+            Part::Triangles(ids) => (ids[rayhit.hit.primID as usize], rayhit.hit.u, rayhit.hit.v),
+            Part::Quads(pairs) => pairs[rayhit.hit.primID as usize].hit(rayhit.hit.u, rayhit.hit.v),
         };
         Some(Hit {
             t: rayhit.ray.tfar,
             prim,
-            u: rayhit.hit.u,
-            v: rayhit.hit.v,
+            u,
+            v,
             ng,
         })
     }
@@ -365,6 +385,53 @@ mod tests {
                 })
                 .is_none()
         );
+    }
+
+    /// Two triangles sharing an edge go to Embree as one quad (and a third, on its own, as a
+    /// triangle): each hit still names its own triangle, with that triangle's barycentrics
+    /// and front normal, whichever vertex each triangle's list starts from.
+    #[test]
+    fn paired_triangles_report_their_own_index_barycentrics_and_normal() {
+        // A non-planar quad 0-1-2-3 and a lone triangle far from it.
+        let positions = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.1, 0.2),
+            Vec3::new(2.5, 1.7, -0.3),
+            Vec3::new(-0.2, 1.5, 0.1),
+            Vec3::new(10.0, 0.0, 0.0),
+            Vec3::new(11.0, 0.0, 0.0),
+            Vec3::new(10.0, 1.0, 0.0),
+        ];
+        let rot = |t: [u32; 3], r: usize| [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
+        for ra in 0..3 {
+            for rb in 0..3 {
+                let triangles = [rot([0, 1, 2], ra), rot([0, 2, 3], rb), [4, 5, 6]];
+                let device = Arc::new(Device::new(1).unwrap());
+                let scene = Scene::new(device, &positions, &triangles, &[]).unwrap();
+                assert!(matches!(scene.parts[0], Part::Quads(ref q) if q.len() == 1));
+                for (prim, t) in triangles.iter().enumerate() {
+                    let [p0, p1, p2] = t.map(|i| positions[i as usize]);
+                    let n = (p1 - p0).cross(p2 - p0).normalize();
+                    for (u, v) in [(0.2, 0.3), (0.6, 0.1), (0.05, 0.9), (0.45, 0.45)] {
+                        let point = p0 + u * (p1 - p0) + v * (p2 - p0);
+                        // From either side, so that back faces are hit too.
+                        for side in [1.0, -1.0] {
+                            let hit = scene
+                                .intersect(&Ray {
+                                    origin: point + side * 3.0 * n,
+                                    dir: -side * n,
+                                    time: 0.0,
+                                })
+                                .unwrap();
+                            assert_eq!(hit.prim as usize, prim, "{ra} {rb} {u} {v}");
+                            assert!((hit.t - 3.0).abs() < 1e-5);
+                            assert!((hit.u - u).abs() < 1e-5 && (hit.v - v).abs() < 1e-5);
+                            assert!((hit.ng - n).length() < 1e-5, "{} {n}", hit.ng);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
