@@ -51,11 +51,26 @@ impl Scene {
     /// a moving vertex go into geometries of their own with two time steps (Embree
     /// interpolates linearly between them, `rtcSetGeometryTimeStepCount`), so that a static
     /// scene, and the static part of a moving one, pay nothing for motion.
+    ///
+    /// In a scene of more than [`quads::PAIR_ABOVE_TRIANGLES`] triangles, consecutive
+    /// triangles that share an edge go to Embree as quads.
     pub fn new(
         device: Arc<Device>,
         positions: &[Vec3],
         triangles: &[[u32; 3]],
         motion: &[Vec3],
+    ) -> Result<Scene> {
+        let pair = triangles.len() > quads::PAIR_ABOVE_TRIANGLES;
+        Scene::build(device, positions, triangles, motion, pair)
+    }
+
+    /// [`Scene::new`], with triangles paired into quads where they can be if `pair`.
+    fn build(
+        device: Arc<Device>,
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        motion: &[Vec3],
+        pair: bool,
     ) -> Result<Scene> {
         if triangles
             .iter()
@@ -92,7 +107,11 @@ impl Scene {
             positions.iter().zip(motion).map(|(p, d)| *p + *d).collect()
         };
         for (ids, closing) in [(fixed, &[][..]), (moving, &closing[..])] {
-            let (pairs, single) = quads::pair(triangles, &ids);
+            let (pairs, single) = if pair {
+                quads::pair(triangles, &ids)
+            } else {
+                (Vec::new(), ids)
+            };
             let quad_indices: Vec<u32> = pairs.iter().flat_map(|p| p.quad).collect();
             let tri_indices: Vec<u32> =
                 single.iter().flat_map(|&i| triangles[i as usize]).collect();
@@ -407,7 +426,7 @@ mod tests {
             for rb in 0..3 {
                 let triangles = [rot([0, 1, 2], ra), rot([0, 2, 3], rb), [4, 5, 6]];
                 let device = Arc::new(Device::new(1).unwrap());
-                let scene = Scene::new(device, &positions, &triangles, &[]).unwrap();
+                let scene = Scene::build(device, &positions, &triangles, &[], true).unwrap();
                 assert!(matches!(scene.parts[0], Part::Quads(ref q) if q.len() == 1));
                 for (prim, t) in triangles.iter().enumerate() {
                     let [p0, p1, p2] = t.map(|i| positions[i as usize]);
@@ -432,6 +451,107 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A bumpy grid of quads, each split along a diagonal that alternates, built as quads
+    /// and as triangles: every way of tracing gives the same occlusion answers in both,
+    /// rays aimed at the grid's edges, diagonals and vertices included (both are watertight),
+    /// and camera rays hit the same triangle at the same point.
+    #[test]
+    fn quads_answer_as_the_triangles_they_pair() {
+        let n = 48u32;
+        let mut positions = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let z = 0.3 * ((i * 7 + j * 13) % 5) as f32 / 5.0;
+                positions.push(Vec3::new(i as f32, j as f32, z));
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let v = j * (n + 1) + i;
+                let (a, b, c, d) = (v, v + 1, v + n + 2, v + n + 1);
+                if (i + j) % 2 == 0 {
+                    triangles.extend([[a, b, c], [a, c, d]]);
+                } else {
+                    triangles.extend([[b, c, d], [b, d, a]]);
+                }
+            }
+        }
+        assert!(triangles.len() > quads::PAIR_ABOVE_TRIANGLES);
+        let device = Arc::new(Device::new(1).unwrap());
+        let paired = Scene::new(device.clone(), &positions, &triangles, &[]).unwrap();
+        assert!(matches!(paired.parts[..], [Part::Quads(ref q)] if q.len() == triangles.len() / 2));
+        let single = Scene::build(device, &positions, &triangles, &[], false).unwrap();
+        let mut rng = crate::sampling::Rng::new(5, crate::sampling::Stream::Camera, &[0x51]);
+        let mut rays = Vec::new();
+        for k in 0..4000 {
+            let mut r = [0.0; 5].map(|_| rng.next_f32());
+            let mut next = r.iter_mut();
+            let mut f = |snap: bool| {
+                let x = *next.next().unwrap() * n as f32;
+                if snap { x.round() } else { x }
+            };
+            // Straight down at grid lines, at vertices and at the cells' diagonals (each
+            // cell's own: a-c where i + j is even, b-d where it is odd), and the last quarter
+            // slanted, anywhere.
+            let (x, y) = match k % 4 {
+                0 => (f(true), f(false)),
+                1 => (f(true), f(true)),
+                2 => {
+                    let (i, j, t) = (f(true), f(true), f(false) / n as f32);
+                    if ((i + j) as u32).is_multiple_of(2) {
+                        (i + t, j + t)
+                    } else {
+                        (i + t, j + 1.0 - t)
+                    }
+                }
+                _ => (f(false), f(false)),
+            };
+            let target = Vec3::new(x, y, -1.0);
+            let from = if k % 4 == 3 {
+                Vec3::new(f(false), f(false), 3.0)
+            } else {
+                Vec3::new(x, y, 3.0)
+            };
+            rays.push(ShadowRay::to_point(from, Vec3::Z, target));
+        }
+        let mut want = vec![false; rays.len()];
+        single.occluded_by(crate::embree::Tracing::Single, &rays, &mut want);
+        assert!(want.iter().filter(|&&b| b).count() > 3000);
+        for tracing in crate::embree::Tracing::ALL {
+            let mut got = vec![false; rays.len()];
+            paired.occluded_by(tracing, &rays, &mut got);
+            assert_eq!(got, want, "{tracing:?}");
+        }
+        let mut got = vec![false; rays.len()];
+        paired.occluded_batch(&rays, &mut got);
+        assert_eq!(got, want, "stream");
+        // Camera rays away from the edges: the same triangle, distance and barycentrics.
+        let mut compared = 0;
+        for ray in &rays {
+            let ray = Ray {
+                origin: ray.origin,
+                dir: ray.dir,
+                time: 0.0,
+            };
+            let (a, b) = match (single.intersect(&ray), paired.intersect(&ray)) {
+                (Some(a), Some(b)) => (a, b),
+                (None, None) => continue,
+                (a, b) => panic!("{ray:?}: {a:?} against {b:?}"),
+            };
+            let w = [1.0 - a.u - a.v, a.u, a.v];
+            if w.iter().all(|&w| w > 1e-3) {
+                assert_eq!(a.prim, b.prim);
+                assert!((a.t - b.t).abs() < 1e-5 * a.t);
+                assert!((a.u - b.u).abs() < 1e-5 && (a.v - b.v).abs() < 1e-5);
+                assert!((a.ng - b.ng).length() < 1e-5);
+                compared += 1;
+            }
+        }
+        // Most of the 1,000 rays aimed anywhere (the others aim at edges).
+        assert!(compared > 800, "{compared}");
     }
 
     #[test]
