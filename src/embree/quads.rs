@@ -2,20 +2,21 @@
 //!
 //! Embree builds and traverses a BVH of quads as it does one of triangles, but a mesh of
 //! quads triangulated into pairs has half as many primitives: Grand Central's BVH builds in
-//! 0.7 of the time (docs/benchmarks.md, "Quads for Embree"). Embree handles a quad `v0, v1, v2, v3`
-//! as the triangles `v0, v1, v3` and `v2, v3, v1`, the second one's barycentrics reported as
-//! `u = 1 - u'`, `v = 1 - v'` (Embree's `RTC_GEOMETRY_TYPE_QUAD`). A [`Pair`] remembers which
-//! scene triangle each half is and where its first vertex sits in that triangle, so that a
-//! hit maps back to the scene triangle's index and its own barycentrics, as if no quad had
-//! been built.
+//! 0.7 of the time (docs/benchmarks.md, "Quads for Embree"). Embree handles a quad
+//! `v0, v1, v2, v3` as the triangles `v0, v1, v3` and `v2, v3, v1`, the second one's
+//! barycentrics reported as `u = 1 - u'`, `v = 1 - v'` (Embree's `RTC_GEOMETRY_TYPE_QUAD`).
+//! A [`Pair`] remembers which scene triangle each half is and where its first vertex sits in
+//! that triangle, so that a hit maps back to the scene triangle's index and its own
+//! barycentrics, as if no quad had been built.
 
 /// Scenes of more than this many triangles pair them into quads; smaller ones give Embree
 /// triangles. Embree's packet and stream kernels trace the 32-triangle Cornell box 1.9 to 2.5
 /// times slower in quads (its time inside Embree, lightcuts in packets of 8 and brute force
-/// in streams), while in Grand Central's 1.46 M triangles quads halve the BVH's build for no
-/// slower rays (docs/benchmarks.md, "Quads for Embree"). The small scenes are the ones whose
-/// batches go in packets ([`AUTO_PACKET_TRIANGLES`](super::AUTO_PACKET_TRIANGLES)), and their
-/// BVH builds in a millisecond either way: the same bound serves both.
+/// in streams), while in Grand Central's 1.46 M triangles quads take the BVH's build from
+/// 0.36 to 0.25 s and trace as fast, within the machine's noise (docs/benchmarks.md, "Quads
+/// for Embree"). The small scenes are the ones whose batches go in packets
+/// ([`AUTO_PACKET_TRIANGLES`](super::AUTO_PACKET_TRIANGLES)), and their BVH builds in a
+/// millisecond either way: the same bound serves both.
 pub(super) const PAIR_ABOVE_TRIANGLES: usize = super::AUTO_PACKET_TRIANGLES;
 
 /// Two scene triangles sharing an edge, as one Embree quad.

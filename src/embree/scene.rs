@@ -15,8 +15,9 @@ use crate::error::{Error, Result};
 const INVALID_ID: u32 = u32::MAX;
 
 /// A committed triangle scene. The triangles go to Embree as quads where consecutive ones pair
-/// up (see [`quads`](super::quads)) and as triangles otherwise; a hit is reported under the
-/// triangle's index in the arrays given to `new`, with that triangle's own barycentrics.
+/// up (in scenes of more than [`AUTO_PACKET_TRIANGLES`](super::AUTO_PACKET_TRIANGLES)
+/// triangles) and as triangles otherwise; a hit is reported under the triangle's index in the
+/// arrays given to `new`, with that triangle's own barycentrics.
 pub struct Scene {
     pub(super) raw: sys::RTCScene,
     /// Triangles in the scene.
@@ -52,8 +53,9 @@ impl Scene {
     /// interpolates linearly between them, `rtcSetGeometryTimeStepCount`), so that a static
     /// scene, and the static part of a moving one, pay nothing for motion.
     ///
-    /// In a scene of more than [`quads::PAIR_ABOVE_TRIANGLES`] triangles, consecutive
-    /// triangles that share an edge go to Embree as quads.
+    /// In a scene of more than [`AUTO_PACKET_TRIANGLES`](super::AUTO_PACKET_TRIANGLES)
+    /// triangles, consecutive triangles that share an edge go to Embree as quads (Embree's
+    /// packets are slower on quads, and smaller scenes trace in packets).
     pub fn new(
         device: Arc<Device>,
         positions: &[Vec3],
