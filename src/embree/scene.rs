@@ -558,46 +558,61 @@ mod tests {
 
     #[test]
     fn moving_triangles_are_hit_where_they_are_at_the_ray_time_under_their_own_index() {
-        let device = Arc::new(Device::new(1).unwrap());
-        // Triangle 0 moves by 10 along x over the shutter; triangle 1, beside it, stays.
+        // Two unit squares of two triangles each: the one at x in [5, 6] stays, the one at
+        // x in [0, 1] moves by 10 along x over the shutter. As triangles and as quads.
         let positions = [
             Vec3::ZERO,
             Vec3::X,
+            Vec3::new(1.0, 1.0, 0.0),
             Vec3::Y,
             Vec3::new(5.0, 0.0, 0.0),
             Vec3::new(6.0, 0.0, 0.0),
+            Vec3::new(6.0, 1.0, 0.0),
             Vec3::new(5.0, 1.0, 0.0),
         ];
-        let motion = [Vec3::new(10.0, 0.0, 0.0); 3]
+        let motion = [Vec3::new(10.0, 0.0, 0.0); 4]
             .into_iter()
-            .chain([Vec3::ZERO; 3])
+            .chain([Vec3::ZERO; 4])
             .collect::<Vec<_>>();
-        let scene = Scene::new(device, &positions, &[[3, 4, 5], [0, 1, 2]], &motion).unwrap();
-        let down = |x: f32, time: f32| {
-            scene
-                .intersect(&Ray {
-                    origin: Vec3::new(x, 0.25, 2.0),
-                    dir: -Vec3::Z,
-                    time,
-                })
-                .map(|h| h.prim)
-        };
-        // The moving triangle is index 1 of the list, at x in [0, 1] at open, [5, 6] half way
-        // (where it overlaps the static one), [10, 11] at close.
-        assert_eq!(down(0.25, 0.0), Some(1));
-        assert_eq!(down(0.25, 1.0), None);
-        assert_eq!(down(10.25, 1.0), Some(1));
-        assert_eq!(down(5.25, 0.0), Some(0));
-        assert_eq!(down(5.25, 0.25), Some(0));
-        // Shadow rays at their own times.
-        let up = ShadowRay::to_point(
-            Vec3::new(10.25, 0.25, -1.0),
-            Vec3::Z,
-            Vec3::new(10.25, 0.25, 3.0),
-        );
-        assert!(!scene.occluded(&up));
-        assert!(scene.occluded(&up.at_time(1.0)));
-        assert!(!scene.occluded(&up.at_time(0.5)));
+        let triangles = [[4, 5, 6], [4, 6, 7], [0, 1, 2], [0, 2, 3]];
+        for pair in [false, true] {
+            let device = Arc::new(Device::new(1).unwrap());
+            let scene = Scene::build(device, &positions, &triangles, &motion, pair).unwrap();
+            let quads = scene
+                .parts
+                .iter()
+                .filter(|p| matches!(p, Part::Quads(_)))
+                .count();
+            assert_eq!(quads, if pair { 2 } else { 0 });
+            let down = |x: f32, y: f32, time: f32| {
+                scene
+                    .intersect(&Ray {
+                        origin: Vec3::new(x, y, 2.0),
+                        dir: -Vec3::Z,
+                        time,
+                    })
+                    .map(|h| h.prim)
+            };
+            // The moving square is triangles 2 (below its diagonal) and 3 (above), at x in
+            // [0, 1] at open, [5, 6] half way (where it overlaps the static one), [10, 11]
+            // at close.
+            assert_eq!(down(0.6, 0.2, 0.0), Some(2));
+            assert_eq!(down(0.2, 0.6, 0.0), Some(3));
+            assert_eq!(down(0.6, 0.2, 1.0), None);
+            assert_eq!(down(10.6, 0.2, 1.0), Some(2));
+            assert_eq!(down(10.2, 0.6, 1.0), Some(3));
+            assert_eq!(down(5.6, 0.2, 0.0), Some(0));
+            assert_eq!(down(5.2, 0.6, 0.25), Some(1));
+            // Shadow rays at their own times.
+            let up = ShadowRay::to_point(
+                Vec3::new(10.25, 0.6, -1.0),
+                Vec3::Z,
+                Vec3::new(10.25, 0.6, 3.0),
+            );
+            assert!(!scene.occluded(&up));
+            assert!(scene.occluded(&up.at_time(1.0)));
+            assert!(!scene.occluded(&up.at_time(0.5)));
+        }
     }
 
     #[test]
