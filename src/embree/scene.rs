@@ -36,6 +36,16 @@ enum Part {
     Quads(Vec<Pair>),
 }
 
+impl Part {
+    /// Whether it has no primitives (and so gets no geometry).
+    fn is_empty(&self) -> bool {
+        match self {
+            Part::Triangles(ids) => ids.is_empty(),
+            Part::Quads(pairs) => pairs.is_empty(),
+        }
+    }
+}
+
 // SAFETY: a committed Embree scene is immutable and Embree allows concurrent queries on it from
 // any number of threads; we expose no call that modifies it after `new` returns.
 unsafe impl Send for Scene {}
@@ -114,17 +124,11 @@ impl Scene {
             } else {
                 (Vec::new(), ids)
             };
-            let quad_indices: Vec<u32> = pairs.iter().flat_map(|p| p.quad).collect();
-            let tri_indices: Vec<u32> =
-                single.iter().flat_map(|&i| triangles[i as usize]).collect();
-            for (part, indices) in [
-                (Part::Quads(pairs), quad_indices),
-                (Part::Triangles(single), tri_indices),
-            ] {
-                if indices.is_empty() {
+            for part in [Part::Quads(pairs), Part::Triangles(single)] {
+                if part.is_empty() {
                     continue;
                 }
-                let id = scene.attach(positions, closing, &part, &indices)?;
+                let id = scene.attach(positions, closing, &part, triangles)?;
                 debug_assert_eq!(id as usize, scene.parts.len());
                 scene.parts.push(part);
             }
@@ -135,20 +139,30 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Attaches one geometry of `part`'s kind to the uncommitted scene, its primitives'
-    /// vertex `indices` flattened (four a quad, three a triangle): static, or with a second
-    /// time step at `closing` (the vertices at shutter close) when that is not empty. Returns
-    /// its geometry id.
+    /// Attaches `part` (its triangles' indices into `triangles`) to the uncommitted scene as
+    /// one geometry of quads or triangles: static, or with a second time step at `closing`
+    /// (the vertices at shutter close) when that is not empty. Returns its geometry id.
     fn attach(
         &self,
         positions: &[Vec3],
         closing: &[Vec3],
         part: &Part,
-        indices: &[u32],
+        triangles: &[[u32; 3]],
     ) -> Result<u32> {
-        let (kind, format, corners) = match part {
-            Part::Quads(_) => (sys::RTC_GEOMETRY_TYPE_QUAD, sys::RTC_FORMAT_UINT4, 4),
-            Part::Triangles(_) => (sys::RTC_GEOMETRY_TYPE_TRIANGLE, sys::RTC_FORMAT_UINT3, 3),
+        // Each primitive's vertices, flattened: four a quad, three a triangle.
+        let (kind, format, corners, indices): (_, _, usize, Vec<u32>) = match part {
+            Part::Quads(pairs) => (
+                sys::RTC_GEOMETRY_TYPE_QUAD,
+                sys::RTC_FORMAT_UINT4,
+                4,
+                pairs.iter().flat_map(|p| p.quad).collect(),
+            ),
+            Part::Triangles(ids) => (
+                sys::RTC_GEOMETRY_TYPE_TRIANGLE,
+                sys::RTC_FORMAT_UINT3,
+                3,
+                ids.iter().flat_map(|&i| triangles[i as usize]).collect(),
+            ),
         };
         let device = &self._device;
         // SAFETY: a live device; the geometry is released below after attaching it.
