@@ -1,6 +1,8 @@
 //! What the tree builder sees of a light or a cluster: its bounds and its luminous intensity,
 //! and the size metric that decides which two clusters merge first.
 
+use glam::{BVec4A, Vec4};
+
 use crate::math::{Aabb, Cone};
 
 /// What a tree builder makes: the merges, entry k making cluster `n + k` (n the number of
@@ -73,9 +75,11 @@ impl ClusterBounds {
         self.intensity * (self.bbox.diagonal_squared() + c2 * self.angular)
     }
 
+    #[cfg(test)]
     /// `self.union(o).size(c2)` to float rounding, without building the union's cone and
     /// without trigonometric functions: the locally-ordered builder evaluates it about
-    /// `RADIUS` times per cluster per round. It leaves out what the union adds for safety: the
+    /// `RADIUS` times per cluster per round, in [`SizeLanes`] (this scalar form is what they
+    /// are tested against). It leaves out what the union adds for safety: the
     /// 1e-6 padding, and for axes within 1e-3 rad of one line the widening of at most 2e-3 rad
     /// that stands in for their lost plane; a search heuristic needs neither.
     #[inline]
@@ -89,6 +93,7 @@ impl ClusterBounds {
         (self.intensity + o.intensity) * (self.bbox.union(o.bbox).diagonal_squared() + angular)
     }
 
+    #[cfg(test)]
     /// cos of the half-angle of the smallest cone holding both cones (the construction of
     /// [`Cone::union`]): with theta the angle between the axes and a the wider cone, a itself
     /// when theta + beta_b <= beta_a, else (beta_a + theta + beta_b) / 2, at most pi. Each
@@ -140,6 +145,132 @@ impl ClusterBounds {
     }
 }
 
+/// The size metric's lanes: [`SizeLanes::row`] evaluates it for this many pairs at once.
+pub const LANES: usize = 4;
+
+/// Cluster bounds as one array per coordinate (structure of arrays), so that
+/// [`SizeLanes::row`] evaluates [`ClusterBounds::union_size`] of one cluster against
+/// [`LANES`] others per vector operation, branch-free: the locally-ordered builder's
+/// nearest-neighbour search spends most of a build there.
+#[derive(Clone, Debug, Default)]
+pub struct SizeLanes {
+    lo: [Vec<f32>; 3],
+    hi: [Vec<f32>; 3],
+    intensity: Vec<f32>,
+    axis: [Vec<f32>; 3],
+    half_angle: Vec<f32>,
+    half_cos: Vec<f32>,
+    half_sin: Vec<f32>,
+}
+
+impl SizeLanes {
+    /// Holds `bounds` (not empty), then copies of its last entry up to `len` entries in all,
+    /// so that a row may read past the clusters that exist.
+    pub fn fill(&mut self, bounds: &[ClusterBounds], len: usize) {
+        let last = bounds.last().expect("bounds to fill from");
+        let all = bounds
+            .iter()
+            .chain(std::iter::repeat_n(last, len.saturating_sub(bounds.len())));
+        let columns = self
+            .lo
+            .iter_mut()
+            .chain(&mut self.hi)
+            .chain([&mut self.intensity])
+            .chain(&mut self.axis)
+            .chain([&mut self.half_angle, &mut self.half_cos, &mut self.half_sin]);
+        for c in columns {
+            c.clear();
+        }
+        for b in all {
+            for k in 0..3 {
+                self.lo[k].push(b.bbox.min[k]);
+                self.hi[k].push(b.bbox.max[k]);
+                self.axis[k].push(b.cone.axis[k]);
+            }
+            self.intensity.push(b.intensity);
+            self.half_angle.push(b.cone.half_angle);
+            self.half_cos.push(b.half.0);
+            self.half_sin.push(b.half.1);
+        }
+    }
+
+    /// `out[k]` = the union size of entry `i` with entry `i + 1 + k`, the bits of
+    /// [`ClusterBounds::union_size`] with `c2`; `out.len()` a multiple of [`LANES`], and
+    /// `i + out.len()` less than the entries filled.
+    pub fn row(&self, i: usize, c2: f32, out: &mut [f32]) {
+        for (k, out) in out.chunks_exact_mut(LANES).enumerate() {
+            self.sizes(i, i + 1 + k * LANES, c2).write_to_slice(out);
+        }
+    }
+
+    /// The union sizes of entry `i` with entries `j..j + LANES`: [`ClusterBounds::union_size`]
+    /// and [`ClusterBounds::union_cos`] with every branch a lane select, each operation in
+    /// their order (so the same bits).
+    #[inline(always)]
+    fn sizes(&self, i: usize, j: usize, c2: f32) -> Vec4 {
+        let at = |c: &[f32]| Vec4::from_slice(&c[j..j + LANES]);
+        let one = |c: &[f32]| Vec4::splat(c[i]);
+        let extent = |k: usize| {
+            (one(&self.hi[k]).max(at(&self.hi[k])) - one(&self.lo[k]).min(at(&self.lo[k])))
+                .max(Vec4::ZERO)
+        };
+        let (ex, ey, ez) = (extent(0), extent(1), extent(2));
+        let diagonal = ex * ex + ey * ey + ez * ez;
+        let angular = if c2 > 0.0 {
+            let a = Vec4::ONE - self.union_cos(i, j);
+            Vec4::splat(c2) * a * a
+        } else {
+            Vec4::ZERO
+        };
+        (one(&self.intensity) + at(&self.intensity)) * (diagonal + angular)
+    }
+
+    /// [`ClusterBounds::union_cos`] of entry `i` with entries `j..j + LANES`.
+    #[inline(always)]
+    fn union_cos(&self, i: usize, j: usize) -> Vec4 {
+        let at = |c: &[f32]| Vec4::from_slice(&c[j..j + LANES]);
+        let one = |c: &[f32]| Vec4::splat(c[i]);
+        let (c1, s1, c2, s2) = (
+            one(&self.half_cos),
+            one(&self.half_sin),
+            at(&self.half_cos),
+            at(&self.half_sin),
+        );
+        // The wider cone's sine of half its angle (the first on a tie), and its cos beta.
+        let first_wider = one(&self.half_angle).cmpge(at(&self.half_angle));
+        let sa = Vec4::select(first_wider, s1, s2);
+        let wider = Vec4::ONE - Vec4::splat(2.0) * sa * sa;
+        let (ax, bx) = (one(&self.axis[0]), at(&self.axis[0]));
+        let (ay, by) = (one(&self.axis[1]), at(&self.axis[1]));
+        let (az, bz) = (one(&self.axis[2]), at(&self.axis[2]));
+        let same_axis: BVec4A = ax.cmpeq(bx) & ay.cmpeq(by) & az.cmpeq(bz);
+        if same_axis.all() {
+            // Lights on one flat surface: no lane needs the angle between the axes.
+            return wider;
+        }
+        let length = |x: Vec4, y: Vec4, z: Vec4| sqrt(x * x + y * y + z * z);
+        let s = length(ax - bx, ay - by, az - bz);
+        let c = length(ax + bx, ay + by, az + bz);
+        let norm = sqrt(s * s + c * c);
+        let (cy, sy) = (c / norm, s / norm);
+        // The products commute, so these are the scalar code's bits whichever cone is a.
+        let holds = cy.cmpge(c1 * c2 + s1 * s2);
+        let (cu, su) = (c1 * c2 - s1 * s2, s1 * c2 + c1 * s2);
+        let (cos, sin) = (cu * cy - su * sy, su * cy + cu * sy);
+        let every = sin.cmplt(Vec4::ZERO) | (sin.cmpeq(Vec4::ZERO) & cos.cmplt(Vec4::ZERO));
+        let all = Vec4::splat(-1.0);
+        let general = Vec4::select(holds, wider, Vec4::select(every, all, cos));
+        let general = Vec4::select(norm.cmpeq(Vec4::ZERO), all, general);
+        Vec4::select(same_axis, wider, general)
+    }
+}
+
+/// The square root of each lane (correctly rounded, as `f32::sqrt`).
+#[inline(always)]
+fn sqrt(v: Vec4) -> Vec4 {
+    Vec4::from_array(v.to_array().map(f32::sqrt))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,6 +308,59 @@ mod tests {
                 "{a:?} {b:?}: {fast} against {exact}"
             );
             assert_eq!(a.union_size(&b, 0.0), a.union(&b).size(0.0));
+        }
+    }
+
+    #[test]
+    fn size_lanes_give_the_bits_of_union_size() {
+        let mut rng = Rng::new(8, Stream::Camera, &[0x56]);
+        let mut f = || rng.next_f32();
+        // Runs of clusters sharing an axis (lights on one surface, so that whole rows take
+        // the same-axis path) among axes of every direction, cones of every width, and now
+        // and then a copy of the cluster before (identical pairs).
+        let mut bounds: Vec<ClusterBounds> = Vec::new();
+        let mut axis = Vec3::Z;
+        for i in 0..4000 {
+            if i % 37 == 0 || f() < 0.3 {
+                axis = Vec3::new(f() - 0.5, f() - 0.5, f() - 0.5).normalize();
+            }
+            if f() < 0.05 {
+                let copy = *bounds.last().unwrap_or(&ClusterBounds::new(
+                    Aabb::point(Vec3::ONE),
+                    Cone::of(Vec3::X),
+                    1.0,
+                ));
+                bounds.push(copy);
+                continue;
+            }
+            let half_angle = match (f() * 4.0) as u32 {
+                0 => 0.0,
+                1 => 0.2 * f(),
+                2 => std::f32::consts::PI * f(),
+                _ => std::f32::consts::PI,
+            };
+            let p = Vec3::new(f(), f(), f()) * 10.0;
+            let bbox = Aabb::point(p).union(Aabb::point(p + Vec3::new(f(), f(), f())));
+            bounds.push(ClusterBounds::new(
+                bbox,
+                Cone { axis, half_angle },
+                0.1 + f(),
+            ));
+        }
+        let row = 16;
+        let mut lanes = SizeLanes::default();
+        lanes.fill(&bounds, bounds.len() + row);
+        let mut out = vec![0.0; row];
+        for c2 in [0.0, 300.0] {
+            for i in 0..bounds.len() {
+                lanes.row(i, c2, &mut out);
+                for (k, &size) in out.iter().enumerate() {
+                    if let Some(b) = bounds.get(i + 1 + k) {
+                        let exact = bounds[i].union_size(b, c2);
+                        assert_eq!(size.to_bits(), exact.to_bits(), "{i} + {}: {c2}", k + 1);
+                    }
+                }
+            }
         }
     }
 }

@@ -19,7 +19,7 @@
 
 use rayon::prelude::*;
 
-use super::cluster::{ClusterBounds, Clustering};
+use super::cluster::{ClusterBounds, Clustering, LANES, SizeLanes};
 use crate::math::Aabb;
 
 /// Predecessors and successors along the curve among which a cluster looks for its nearest
@@ -64,40 +64,37 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
         nearest.clear();
         nearest.resize(len, 0);
         // Blocks of positions in parallel, each with the metric of its pairs in a buffer that
-        // stays in cache: sizes[(i - first) * r + k - 1] is live[i] merged with live[i + k],
-        // for the block's positions and the r before them (their pairs reach into the block).
+        // stays in cache: sizes[(i - first) * stride + k - 1] is live[i] merged with
+        // live[i + k], for the block's positions and the r before them (their pairs reach
+        // into the block), computed LANES at a time from the block's bounds in lanes (padded,
+        // so that a row may run past the last cluster; what it computes there is not read).
+        let stride = r.next_multiple_of(LANES);
         nearest.par_chunks_mut(BLOCK).enumerate().for_each_init(
-            Vec::new,
-            |sizes: &mut Vec<f32>, (c, out)| {
+            || (SizeLanes::default(), Vec::new()),
+            |(lanes, sizes): &mut (SizeLanes, Vec<f32>), (c, out)| {
                 let start = c * BLOCK;
                 let end = start + out.len();
                 let first = start.saturating_sub(r);
+                lanes.fill(&bounds[first..len.min(end + r)], end - first + stride);
                 sizes.clear();
-                sizes.resize((end - first) * r, f32::INFINITY);
-                for (i, row) in (first..end).zip(sizes.chunks_exact_mut(r)) {
-                    let a = &bounds[i];
-                    for (size, b) in row.iter_mut().zip(&bounds[i + 1..len.min(i + 1 + r)]) {
-                        *size = a.union_size(b, c2);
-                    }
+                sizes.resize((end - first) * stride, f32::INFINITY);
+                for (i, row) in sizes.chunks_exact_mut(stride).enumerate() {
+                    lanes.row(i, c2, row);
                 }
-                // Each position's nearest neighbour: the smallest (size, lower position, higher
-                // position) among its window, so that the globally smallest pair is mutual.
-                // Candidates come in increasing position, so a strictly smaller size is needed
-                // to displace the best: ties keep the lower position.
+                // Each position's nearest neighbour: the smallest (size, position) among its
+                // window, so that the globally smallest pair is mutual. The key orders sizes
+                // as `f32::total_cmp` does, then positions.
+                let key = |size: f32, j: usize| (u64::from(total_order(size)) << 32) | j as u64;
                 for (i, best_j) in (start..end).zip(out.iter_mut()) {
-                    let mut best = (f32::INFINITY, u32::MAX);
-                    let mut consider = |size: f32, j: usize| {
-                        if best.1 == u32::MAX || size.total_cmp(&best.0).is_lt() {
-                            best = (size, j as u32);
-                        }
-                    };
-                    for k in (1..=r.min(i)).rev() {
-                        consider(sizes[(i - k - first) * r + k - 1], i - k);
-                    }
-                    for k in 1..=r.min(len - 1 - i) {
-                        consider(sizes[(i - first) * r + k - 1], i + k);
-                    }
-                    *best_j = best.1;
+                    let before =
+                        (1..=r.min(i)).map(|k| key(sizes[(i - k - first) * stride + k - 1], i - k));
+                    let after = (1..=r.min(len - 1 - i))
+                        .map(|k| key(sizes[(i - first) * stride + k - 1], i + k));
+                    let best = before
+                        .chain(after)
+                        .min()
+                        .expect("a window holds a neighbour");
+                    *best_j = best as u32;
                 }
             },
         );
@@ -132,6 +129,14 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
         std::mem::swap(&mut bounds, &mut next_bounds);
     }
     Clustering { merges, clusters }
+}
+
+/// `x`'s bits as an unsigned number that orders as [`f32::total_cmp`] orders the floats.
+fn total_order(x: f32) -> u32 {
+    let bits = x.to_bits();
+    // Negative floats order backwards: flip their magnitude bits (as `total_cmp` does),
+    // then the sign bit, so that every negative float comes before every positive one.
+    (bits ^ ((((bits as i32) >> 31) as u32) >> 1)) ^ 0x8000_0000
 }
 
 /// The leaves' indices along a Morton curve through their box centres, normalised to the
