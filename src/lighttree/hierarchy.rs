@@ -3,6 +3,10 @@
 //! ([`ClusterBounds`]), how two nodes make their parent, and what weight its representative
 //! is drawn by; the builder ([`Builder`]) clusters, and [`Representatives`] draws.
 
+use std::ops::Range;
+
+use rayon::prelude::*;
+
 use super::agglomerate::agglomerate;
 use super::along_line::along_line;
 use super::cluster::{ClusterBounds, Clustering};
@@ -42,24 +46,100 @@ impl<N: Clustered> Hierarchy<N> {
         sets: usize,
         rng: impl Fn(u32) -> Rng + Sync,
     ) -> Hierarchy<N> {
-        let bounds: Vec<ClusterBounds> = leaves.iter().map(Clustered::bounds).collect();
+        let n = leaves.len();
+        let bounds: Vec<ClusterBounds> = if n < PARALLEL {
+            leaves.iter().map(Clustered::bounds).collect()
+        } else {
+            leaves.par_iter().map(Clustered::bounds).collect()
+        };
         let Clustering { merges, clusters } = match builder {
             Builder::LocallyOrdered(radius) => locally_ordered(&bounds, c2, radius),
             Builder::Greedy => agglomerate(&bounds, c2),
             Builder::AlongLine => along_line(&bounds),
         };
-        let n = leaves.len();
+        let rounds = rounds(n, &merges);
         let mut nodes = leaves;
         nodes.reserve(merges.len());
-        for (&[a, b], union) in merges.iter().zip(&clusters[n..]) {
-            let parent = N::parent(&nodes[a as usize], &nodes[b as usize], union, [a, b]);
-            nodes.push(parent);
+        for round in &rounds {
+            // The round's parents from nodes already made: in parallel when it is large.
+            let made = nodes.len();
+            nodes.resize(n + round.end, nodes[0]);
+            let (done, todo) = nodes.split_at_mut(made);
+            let parent = |(out, (&[a, b], union)): (&mut N, (&[u32; 2], &ClusterBounds))| {
+                *out = N::parent(&done[a as usize], &done[b as usize], union, [a, b]);
+            };
+            let jobs = todo.iter_mut().zip(
+                merges[round.clone()]
+                    .iter()
+                    .zip(&clusters[n + round.start..]),
+            );
+            if round.len() < PARALLEL {
+                jobs.for_each(parent);
+            } else {
+                todo.par_iter_mut()
+                    .zip(
+                        merges[round.clone()]
+                            .par_iter()
+                            .zip(&clusters[n + round.start..n + round.end]),
+                    )
+                    .for_each(parent);
+            }
         }
-        let representatives =
-            Representatives::draw(n, &merges, sets, |node| nodes[node as usize].weight(), rng);
+        let representatives = Representatives::draw(
+            n,
+            &merges,
+            &rounds,
+            sets,
+            |node| nodes[node as usize].weight(),
+            rng,
+        );
         Hierarchy {
             nodes,
             representatives,
         }
+    }
+}
+
+/// Leaves, and merges of a round, below which the work is done on one thread: a pixel's
+/// gather tree is small and built on a thread already busy rendering.
+pub const PARALLEL: usize = 4096;
+
+/// The merges of a tree over `leaves` leaves (merge k making cluster `leaves + k`) in
+/// rounds: consecutive runs, each as long as none of its merges joins a cluster made in the
+/// run, so that a round's clusters can be made at once from those before it. The builders
+/// that merge in rounds (locally ordered, along a line) give their own rounds back; exact
+/// greedy clustering gives short runs.
+pub fn rounds(leaves: usize, merges: &[[u32; 2]]) -> Vec<Range<usize>> {
+    let mut rounds = Vec::new();
+    let mut start = 0;
+    for (k, &[a, b]) in merges.iter().enumerate() {
+        let first_new = (leaves + start) as u32;
+        if a >= first_new || b >= first_new {
+            rounds.push(start..k);
+            start = k;
+        }
+    }
+    if start < merges.len() {
+        rounds.push(start..merges.len());
+    }
+    rounds
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rounds;
+
+    #[test]
+    fn rounds_end_where_a_merge_joins_a_cluster_of_its_own_round() {
+        // Leaves 0 to 4; clusters 5, 6, ... in merge order.
+        assert_eq!(
+            rounds(5, &[[0, 1], [2, 3], [5, 4], [6, 7]]),
+            vec![0..2, 2..3, 3..4]
+        );
+        // A chain (greedy clustering of points on a line): one merge per round.
+        assert_eq!(rounds(3, &[[0, 1], [3, 2]]), vec![0..1, 1..2]);
+        // Merges of clusters made in earlier rounds only, in any order: one round.
+        assert_eq!(rounds(4, &[[3, 0], [1, 2]]), vec![0..2]);
+        assert!(rounds(1, &[]).is_empty());
     }
 }

@@ -4,13 +4,12 @@
 //! refinement reuses the parent's representative in one child. Shared by the light trees and
 //! the gather trees of multidimensional lightcuts.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
+use super::hierarchy::PARALLEL;
 use crate::sampling::Rng;
-
-/// Trees with fewer merges than this draw on one thread: a pixel's gather tree is small and
-/// built on a thread already busy rendering.
-const PARALLEL_MERGES: usize = 4096;
 
 /// Independent sets of representatives of every cluster of a tree whose nodes are the leaves
 /// (node i < `leaves` is leaf i) then the clusters in merge order.
@@ -24,12 +23,14 @@ pub struct Representatives {
 
 impl Representatives {
     /// Draws `sets` (at least 1) independent sets for the tree of `leaves` leaves whose merge
-    /// k (cluster `leaves + k`) joins `merges[k]`. `weight(node)` is a node's weight (>= 0),
+    /// k (cluster `leaves + k`) joins `merges[k]`, made in `rounds` (see
+    /// [`rounds`](super::hierarchy::rounds)). `weight(node)` is a node's weight (>= 0),
     /// `rng(node)` the generator of a cluster's draws: one draw per set, set 0 first, so that
     /// set 0 is the same for any number of sets.
     pub fn draw(
         leaves: usize,
         merges: &[[u32; 2]],
+        rounds: &[Range<usize>],
         sets: usize,
         weight: impl Fn(u32) -> f32 + Sync,
         rng: impl Fn(u32) -> Rng + Sync,
@@ -43,31 +44,47 @@ impl Representatives {
             let p_a = if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 };
             (0..sets).fold(0u64, |bits, s| bits | ((rng.next_f32() < p_a) as u64) << s)
         };
-        let choices: Vec<u64> = if merges.len() < PARALLEL_MERGES {
+        let choices: Vec<u64> = if merges.len() < PARALLEL {
             merges.iter().enumerate().map(choose).collect()
         } else {
             merges
                 .par_iter()
                 .enumerate()
-                .with_min_len(PARALLEL_MERGES)
+                .with_min_len(PARALLEL)
                 .map(choose)
                 .collect()
         };
-        // Filled in merge order: a cluster's representatives are looked up in its children,
-        // which are already in place.
-        let mut out = Representatives {
-            leaves,
-            sets,
-            of: Vec::with_capacity(merges.len() * sets),
-        };
-        for (&[a, b], bits) in merges.iter().zip(choices) {
-            for s in 0..sets {
-                let child = if bits >> s & 1 == 1 { a } else { b };
-                let r = out.get(child, s);
-                out.of.push(r);
+        // Filled round by round: a cluster's representatives are looked up in its children,
+        // which earlier rounds put in place.
+        let mut of = vec![0; merges.len() * sets];
+        for round in rounds {
+            let (done, todo) = of.split_at_mut(round.start * sets);
+            let get = |child: u32, s: usize| {
+                let c = child as usize;
+                if c < leaves {
+                    child
+                } else {
+                    done[(c - leaves) * sets + s]
+                }
+            };
+            let fill = |(out, (&[a, b], bits)): (&mut [u32], (&[u32; 2], &u64))| {
+                for (s, r) in out.iter_mut().enumerate() {
+                    *r = get(if bits >> s & 1 == 1 { a } else { b }, s);
+                }
+            };
+            let todo = &mut todo[..round.len() * sets];
+            let jobs = (&merges[round.clone()], &choices[round.clone()]);
+            if round.len() < PARALLEL {
+                todo.chunks_exact_mut(sets)
+                    .zip(jobs.0.iter().zip(jobs.1))
+                    .for_each(fill);
+            } else {
+                todo.par_chunks_exact_mut(sets)
+                    .zip(jobs.0.par_iter().zip(jobs.1))
+                    .for_each(fill);
             }
         }
-        out
+        Representatives { leaves, sets, of }
     }
 
     /// The representative of `node` in set `set` (taken modulo the number of sets): a leaf,
