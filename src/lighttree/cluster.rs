@@ -75,11 +75,10 @@ impl ClusterBounds {
         self.intensity * (self.bbox.diagonal_squared() + c2 * self.angular)
     }
 
-    #[cfg(test)]
     /// `self.union(o).size(c2)` to float rounding, without building the union's cone and
     /// without trigonometric functions: the locally-ordered builder evaluates it about
-    /// `RADIUS` times per cluster per round, in [`SizeLanes`] (this scalar form is what they
-    /// are tested against). It leaves out what the union adds for safety: the
+    /// `RADIUS` times per cluster per round (in [`SizeLanes`] where the radius is at least
+    /// [`LANES`], which give its bits). It leaves out what the union adds for safety: the
     /// 1e-6 padding, and for axes within 1e-3 rad of one line the widening of at most 2e-3 rad
     /// that stands in for their lost plane; a search heuristic needs neither.
     #[inline]
@@ -93,7 +92,6 @@ impl ClusterBounds {
         (self.intensity + o.intensity) * (self.bbox.union(o.bbox).diagonal_squared() + angular)
     }
 
-    #[cfg(test)]
     /// cos of the half-angle of the smallest cone holding both cones (the construction of
     /// [`Cone::union`]): with theta the angle between the axes and a the wider cone, a itself
     /// when theta + beta_b <= beta_a, else (beta_a + theta + beta_b) / 2, at most pi. Each
@@ -180,6 +178,7 @@ impl SizeLanes {
             .chain([&mut self.half_angle, &mut self.half_cos, &mut self.half_sin]);
         for c in columns {
             c.clear();
+            c.reserve(len.max(bounds.len()));
         }
         for b in all {
             for k in 0..3 {

@@ -58,47 +58,53 @@ impl<N: Clustered> Hierarchy<N> {
             Builder::AlongLine => along_line(&bounds),
         };
         let rounds = rounds(n, &merges);
+        let sets = sets.max(1);
         let mut nodes = leaves;
         nodes.reserve(merges.len());
+        // Which child each set's representative comes from, drawn where the children are
+        // read for their parent (a second pass over them would miss the cache again).
+        let mut choices = vec![0u64; merges.len()];
         for round in &rounds {
             // The round's parents from nodes already made: in parallel when it is large.
             let made = nodes.len();
             nodes.resize(n + round.end, nodes[0]);
             let (done, todo) = nodes.split_at_mut(made);
-            let parent = |(out, (&[a, b], union)): (&mut N, (&[u32; 2], &ClusterBounds))| {
-                *out = N::parent(&done[a as usize], &done[b as usize], union, [a, b]);
+            let make = |(k, ((out, bits), (&[a, b], union))): Job<N>| {
+                let (na, nb) = (&done[a as usize], &done[b as usize]);
+                *out = N::parent(na, nb, union, [a, b]);
+                let cluster = (n + round.start + k) as u32;
+                *bits = Representatives::choose(na.weight(), nb.weight(), sets, rng(cluster));
             };
-            let jobs = todo.iter_mut().zip(
-                merges[round.clone()]
-                    .iter()
-                    .zip(&clusters[n + round.start..]),
-            );
+            let (merged, chosen) = (&merges[round.clone()], &mut choices[round.clone()]);
+            let unions = &clusters[n + round.start..n + round.end];
             if round.len() < PARALLEL {
-                jobs.for_each(parent);
+                todo.iter_mut()
+                    .zip(chosen.iter_mut())
+                    .zip(merged.iter().zip(unions))
+                    .enumerate()
+                    .for_each(make);
             } else {
                 todo.par_iter_mut()
-                    .zip(
-                        merges[round.clone()]
-                            .par_iter()
-                            .zip(&clusters[n + round.start..n + round.end]),
-                    )
-                    .for_each(parent);
+                    .zip(chosen.par_iter_mut())
+                    .zip(merged.par_iter().zip(unions))
+                    .enumerate()
+                    .for_each(make);
             }
         }
-        let representatives = Representatives::draw(
-            n,
-            &merges,
-            &rounds,
-            sets,
-            |node| nodes[node as usize].weight(),
-            rng,
-        );
+        let representatives = Representatives::from_choices(n, &merges, &rounds, sets, &choices);
         Hierarchy {
             nodes,
             representatives,
         }
     }
 }
+
+/// One parent to make: its index in the round, where it and its representatives' choice
+/// go, and its children and their union.
+type Job<'a, N> = (
+    usize,
+    ((&'a mut N, &'a mut u64), (&'a [u32; 2], &'a ClusterBounds)),
+);
 
 /// Leaves, and merges of a round, below which the work is done on one thread: a pixel's
 /// gather tree is small and built on a thread already busy rendering.

@@ -30,6 +30,21 @@ pub const RADIUS: usize = 16;
 /// fit in a core's L2 cache.
 const BLOCK: usize = 1024;
 
+/// A chunk's share of a round's outputs: its index, the index of its first merge in the
+/// round, and where it writes the next round's clusters and bounds, its merges and their
+/// clusters' bounds.
+type Output<'a> = (
+    usize,
+    usize,
+    &'a mut [u32],
+    &'a mut [ClusterBounds],
+    &'a mut [[u32; 2]],
+    &'a mut [ClusterBounds],
+);
+
+/// Positions per parallel task where a round's merges are made.
+const CHUNK: usize = 8 * BLOCK;
+
 /// The share of the curve's unit cube an axis component of the normal spans, against 1 for
 /// the positions. Measured with c^2 the whole squared scene diagonal: at 0 (positions only)
 /// grand-central's cut stops at `max_cut` at 48% of its shading points, at 0.25, 0.5 and 1 at
@@ -55,9 +70,7 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
     let mut bounds: Vec<ClusterBounds> = live.iter().map(|&i| leaves[i as usize]).collect();
     let mut nearest: Vec<u32> = Vec::new();
     let (mut next, mut next_bounds) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    // A round's merges: the positions of each pair, and where its cluster goes in `next`.
-    let (mut at, mut slots): (Vec<[usize; 2]>, Vec<usize>) = (Vec::new(), Vec::new());
-    let mut merged: Vec<ClusterBounds> = Vec::new();
+    let mut scratch = (SizeLanes::default(), Vec::new());
     while live.len() > 1 {
         let len = live.len();
         let r = radius.min(len - 1);
@@ -66,65 +79,136 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
         // Blocks of positions in parallel, each with the metric of its pairs in a buffer that
         // stays in cache: sizes[(i - first) * stride + k - 1] is live[i] merged with
         // live[i + k], for the block's positions and the r before them (their pairs reach
-        // into the block), computed LANES at a time from the block's bounds in lanes (padded,
-        // so that a row may run past the last cluster; what it computes there is not read).
-        let stride = r.next_multiple_of(LANES);
-        nearest.par_chunks_mut(BLOCK).enumerate().for_each_init(
-            || (SizeLanes::default(), Vec::new()),
-            |(lanes, sizes): &mut (SizeLanes, Vec<f32>), (c, out)| {
-                let start = c * BLOCK;
-                let end = start + out.len();
-                let first = start.saturating_sub(r);
+        // into the block). Rows of at least LANES pairs are computed LANES at a time from the
+        // block's bounds in lanes (padded, so that a row may run past the last cluster; what
+        // it computes there is not read); shorter ones (the gather trees' radius 2) one pair
+        // at a time, where lanes would compute pairs that are not read.
+        let lanes_wide = r >= LANES;
+        let stride = if lanes_wide {
+            r.next_multiple_of(LANES)
+        } else {
+            r
+        };
+        let search = |(lanes, sizes): &mut (SizeLanes, Vec<f32>), (c, out): (usize, &mut [u32])| {
+            let start = c * BLOCK;
+            let end = start + out.len();
+            let first = start.saturating_sub(r);
+            sizes.clear();
+            sizes.resize((end - first) * stride, f32::INFINITY);
+            if lanes_wide {
                 lanes.fill(&bounds[first..len.min(end + r)], end - first + stride);
-                sizes.clear();
-                sizes.resize((end - first) * stride, f32::INFINITY);
                 for (i, row) in sizes.chunks_exact_mut(stride).enumerate() {
                     lanes.row(i, c2, row);
                 }
-                // Each position's nearest neighbour: the smallest (size, position) among its
-                // window, so that the globally smallest pair is mutual. The key orders sizes
-                // as `f32::total_cmp` does, then positions.
-                let key = |size: f32, j: usize| (u64::from(total_order(size)) << 32) | j as u64;
-                for (i, best_j) in (start..end).zip(out.iter_mut()) {
-                    let before =
-                        (1..=r.min(i)).map(|k| key(sizes[(i - k - first) * stride + k - 1], i - k));
-                    let after = (1..=r.min(len - 1 - i))
-                        .map(|k| key(sizes[(i - first) * stride + k - 1], i + k));
-                    let best = before
-                        .chain(after)
-                        .min()
-                        .expect("a window holds a neighbour");
-                    *best_j = best as u32;
+            } else {
+                for (i, row) in (first..end).zip(sizes.chunks_exact_mut(stride)) {
+                    let a = &bounds[i];
+                    for (size, b) in row.iter_mut().zip(&bounds[i + 1..len.min(i + 1 + r)]) {
+                        *size = a.union_size(b, c2);
+                    }
                 }
-            },
-        );
-        // The round's merges in order position; their unions in parallel.
-        next.clear();
-        next_bounds.clear();
-        at.clear();
-        slots.clear();
-        for i in 0..len {
-            let j = nearest[i] as usize;
-            if nearest[j] as usize != i {
-                next.push(live[i]);
-                next_bounds.push(bounds[i]);
-            } else if i < j {
-                at.push([i, j]);
-                slots.push(next.len());
-                next.push((clusters.len() + at.len() - 1) as u32);
-                // Replaced by the union below.
-                next_bounds.push(bounds[i]);
             }
+            // Each position's nearest neighbour: the smallest (size, position) among its
+            // window, so that the globally smallest pair is mutual. The key orders sizes
+            // as `f32::total_cmp` does, then positions.
+            let key = |size: f32, j: usize| (u64::from(total_order(size)) << 32) | j as u64;
+            for (i, best_j) in (start..end).zip(out.iter_mut()) {
+                let before =
+                    (1..=r.min(i)).map(|k| key(sizes[(i - k - first) * stride + k - 1], i - k));
+                let after = (1..=r.min(len - 1 - i))
+                    .map(|k| key(sizes[(i - first) * stride + k - 1], i + k));
+                let best = before
+                    .chain(after)
+                    .min()
+                    .expect("a window holds a neighbour");
+                *best_j = best as u32;
+            }
+        };
+        // A round of one block (every round of a pixel's gather tree) stays on this thread
+        // with this build's buffers.
+        if len <= BLOCK {
+            search(&mut scratch, (0, &mut nearest));
+        } else {
+            nearest
+                .par_chunks_mut(BLOCK)
+                .enumerate()
+                .for_each_init(|| (SizeLanes::default(), Vec::new()), search);
         }
-        at.par_iter()
-            .with_min_len(1024)
-            .map(|&[i, j]| bounds[i].union(&bounds[j]))
-            .collect_into_vec(&mut merged);
-        for (&slot, m) in slots.iter().zip(&merged) {
-            next_bounds[slot] = *m;
+        // The round's merges in order position, made in parallel over chunks of positions:
+        // a position keeps its cluster (no mutual neighbour) or, the first of a mutual pair,
+        // puts the pair's union in its place; counts per chunk say where each chunk writes.
+        let chunks = len.div_ceil(CHUNK);
+        let fate = |i: usize| {
+            let j = nearest[i] as usize;
+            let mutual = nearest[j] as usize == i;
+            (!mutual || i < j, mutual && i < j)
+        };
+        let count = |c: usize| {
+            (c * CHUNK..len.min((c + 1) * CHUNK)).fold([0, 0], |[kept, made], i| {
+                let (keeps, merges) = fate(i);
+                [kept + keeps as usize, made + merges as usize]
+            })
+        };
+        let counts: Vec<[usize; 2]> = if chunks == 1 {
+            vec![count(0)]
+        } else {
+            (0..chunks).into_par_iter().map(count).collect()
+        };
+        let [kept, made] = counts
+            .iter()
+            .fold([0, 0], |[k, m], &[ck, cm]| [k + ck, m + cm]);
+        let first_cluster = clusters.len();
+        next.clear();
+        next.resize(kept, 0);
+        next_bounds.clear();
+        next_bounds.resize(kept, bounds[0]);
+        merges.resize(merges.len() + made, [0, 0]);
+        clusters.resize(first_cluster + made, bounds[0]);
+        // Each chunk's share of the four outputs, and the index of its first merge.
+        let mut outputs = Vec::with_capacity(chunks);
+        let (mut to_next, mut to_bounds) = (&mut next[..], &mut next_bounds[..]);
+        let mut to_merges = &mut merges[first_cluster - n..];
+        let mut to_clusters = &mut clusters[first_cluster..];
+        let mut first_merge = 0;
+        for (c, &[k, m]) in counts.iter().enumerate() {
+            let (a, rest) = std::mem::take(&mut to_next).split_at_mut(k);
+            to_next = rest;
+            let (b, rest) = std::mem::take(&mut to_bounds).split_at_mut(k);
+            to_bounds = rest;
+            let (d, rest) = std::mem::take(&mut to_merges).split_at_mut(m);
+            to_merges = rest;
+            let (e, rest) = std::mem::take(&mut to_clusters).split_at_mut(m);
+            to_clusters = rest;
+            outputs.push((c, first_merge, a, b, d, e));
+            first_merge += m;
         }
-        clusters.extend_from_slice(&merged);
-        merges.extend(at.iter().map(|&[i, j]| [live[i], live[j]]));
+        let make = |(c, first_merge, next, next_bounds, merges, clusters): Output| {
+            let (mut kept, mut made) = (0, 0);
+            for i in c * CHUNK..len.min((c + 1) * CHUNK) {
+                match fate(i) {
+                    (false, _) => continue,
+                    (true, false) => {
+                        next[kept] = live[i];
+                        next_bounds[kept] = bounds[i];
+                    }
+                    (true, true) => {
+                        let j = nearest[i] as usize;
+                        let union = bounds[i].union(&bounds[j]);
+                        next[kept] = (first_cluster + first_merge + made) as u32;
+                        next_bounds[kept] = union;
+                        merges[made] = [live[i], live[j]];
+                        clusters[made] = union;
+                        made += 1;
+                    }
+                }
+                kept += 1;
+            }
+        };
+        if chunks == 1 {
+            outputs.into_iter().for_each(make);
+        } else {
+            outputs.into_par_iter().for_each(make);
+        }
         std::mem::swap(&mut live, &mut next);
         std::mem::swap(&mut bounds, &mut next_bounds);
     }

@@ -22,38 +22,30 @@ pub struct Representatives {
 }
 
 impl Representatives {
-    /// Draws `sets` (at least 1) independent sets for the tree of `leaves` leaves whose merge
-    /// k (cluster `leaves + k`) joins `merges[k]`, made in `rounds` (see
-    /// [`rounds`](super::hierarchy::rounds)). `weight(node)` is a node's weight (>= 0),
-    /// `rng(node)` the generator of a cluster's draws: one draw per set, set 0 first, so that
-    /// set 0 is the same for any number of sets.
-    pub fn draw(
+    /// Which child of a cluster each of `sets` (1 to 64) representative sets takes its
+    /// representative from, the first child (of weight `wa`) with probability
+    /// `wa / (wa + wb)` (weights below 0 count as 0, and equal when both are 0): bit s set
+    /// for the first. `rng` is the cluster's generator: one draw per set, set 0 first, so
+    /// that set 0 is the same for any number of sets.
+    pub fn choose(wa: f32, wb: f32, sets: usize, mut rng: Rng) -> u64 {
+        debug_assert!((1..=64).contains(&sets), "one bit per set");
+        let (wa, wb) = (wa.max(0.0), wb.max(0.0));
+        let p_a = if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 };
+        (0..sets).fold(0u64, |bits, s| bits | ((rng.next_f32() < p_a) as u64) << s)
+    }
+
+    /// The `sets` (at least 1) sets of the tree of `leaves` leaves whose merge k (cluster
+    /// `leaves + k`) joins `merges[k]`, made in `rounds` (see
+    /// [`rounds`](super::hierarchy::rounds)), each cluster's children chosen by
+    /// `choices[k]` ([`choose`](Self::choose)).
+    pub fn from_choices(
         leaves: usize,
         merges: &[[u32; 2]],
         rounds: &[Range<usize>],
         sets: usize,
-        weight: impl Fn(u32) -> f32 + Sync,
-        rng: impl Fn(u32) -> Rng + Sync,
+        choices: &[u64],
     ) -> Representatives {
         let sets = sets.max(1);
-        debug_assert!(sets <= 64, "one bit per set");
-        // Which child each set's representative comes from (bit s set: the first).
-        let choose = |(k, &[a, b]): (usize, &[u32; 2])| {
-            let (wa, wb) = (weight(a).max(0.0), weight(b).max(0.0));
-            let mut rng = rng((leaves + k) as u32);
-            let p_a = if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 };
-            (0..sets).fold(0u64, |bits, s| bits | ((rng.next_f32() < p_a) as u64) << s)
-        };
-        let choices: Vec<u64> = if merges.len() < PARALLEL {
-            merges.iter().enumerate().map(choose).collect()
-        } else {
-            merges
-                .par_iter()
-                .enumerate()
-                .with_min_len(PARALLEL)
-                .map(choose)
-                .collect()
-        };
         // Filled round by round: a cluster's representatives are looked up in its children,
         // which earlier rounds put in place.
         let mut of = vec![0; merges.len() * sets];
