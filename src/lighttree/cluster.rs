@@ -197,71 +197,115 @@ impl SizeLanes {
     /// [`ClusterBounds::union_size`] with `c2`; `out.len()` a multiple of [`LANES`], and
     /// `i + out.len()` less than the entries filled.
     pub fn row(&self, i: usize, c2: f32, out: &mut [f32]) {
+        let a = self.entry(i);
+        // Every column cut to the row once, so that the loads below need no bounds checks.
+        let n = out.len();
+        fn cut(c: &[f32], i: usize, n: usize) -> &[f32] {
+            &c[i + 1..i + 1 + n]
+        }
+        let row = |c| cut(c, i, n);
+        let columns = [
+            row(&self.lo[0]),
+            row(&self.lo[1]),
+            row(&self.lo[2]),
+            row(&self.hi[0]),
+            row(&self.hi[1]),
+            row(&self.hi[2]),
+            row(&self.intensity),
+            row(&self.axis[0]),
+            row(&self.axis[1]),
+            row(&self.axis[2]),
+            row(&self.half_angle),
+            row(&self.half_cos),
+            row(&self.half_sin),
+        ];
         for (k, out) in out.chunks_exact_mut(LANES).enumerate() {
-            self.sizes(i, i + 1 + k * LANES, c2).write_to_slice(out);
+            let at = |c: usize| Vec4::from_slice(&columns[c][k * LANES..(k + 1) * LANES]);
+            let b = Entries {
+                lo: [at(0), at(1), at(2)],
+                hi: [at(3), at(4), at(5)],
+                intensity: at(6),
+                axis: [at(7), at(8), at(9)],
+                half_angle: at(10),
+                half_cos: at(11),
+                half_sin: at(12),
+            };
+            sizes(&a, &b, c2).write_to_slice(out);
         }
     }
 
-    /// The union sizes of entry `i` with entries `j..j + LANES`: [`ClusterBounds::union_size`]
-    /// and [`ClusterBounds::union_cos`] with every branch a lane select, each operation in
-    /// their order (so the same bits).
-    #[inline(always)]
-    fn sizes(&self, i: usize, j: usize, c2: f32) -> Vec4 {
-        let at = |c: &[f32]| Vec4::from_slice(&c[j..j + LANES]);
+    /// Entry `i` in every lane.
+    fn entry(&self, i: usize) -> Entries {
         let one = |c: &[f32]| Vec4::splat(c[i]);
-        let extent = |k: usize| {
-            (one(&self.hi[k]).max(at(&self.hi[k])) - one(&self.lo[k]).min(at(&self.lo[k])))
-                .max(Vec4::ZERO)
-        };
-        let (ex, ey, ez) = (extent(0), extent(1), extent(2));
-        let diagonal = ex * ex + ey * ey + ez * ez;
-        let angular = if c2 > 0.0 {
-            let a = Vec4::ONE - self.union_cos(i, j);
-            Vec4::splat(c2) * a * a
-        } else {
-            Vec4::ZERO
-        };
-        (one(&self.intensity) + at(&self.intensity)) * (diagonal + angular)
-    }
-
-    /// [`ClusterBounds::union_cos`] of entry `i` with entries `j..j + LANES`.
-    #[inline(always)]
-    fn union_cos(&self, i: usize, j: usize) -> Vec4 {
-        let at = |c: &[f32]| Vec4::from_slice(&c[j..j + LANES]);
-        let one = |c: &[f32]| Vec4::splat(c[i]);
-        let (c1, s1, c2, s2) = (
-            one(&self.half_cos),
-            one(&self.half_sin),
-            at(&self.half_cos),
-            at(&self.half_sin),
-        );
-        // The wider cone's sine of half its angle (the first on a tie), and its cos beta.
-        let first_wider = one(&self.half_angle).cmpge(at(&self.half_angle));
-        let sa = Vec4::select(first_wider, s1, s2);
-        let wider = Vec4::ONE - Vec4::splat(2.0) * sa * sa;
-        let (ax, bx) = (one(&self.axis[0]), at(&self.axis[0]));
-        let (ay, by) = (one(&self.axis[1]), at(&self.axis[1]));
-        let (az, bz) = (one(&self.axis[2]), at(&self.axis[2]));
-        let same_axis: BVec4A = ax.cmpeq(bx) & ay.cmpeq(by) & az.cmpeq(bz);
-        if same_axis.all() {
-            // Lights on one flat surface: no lane needs the angle between the axes.
-            return wider;
+        Entries {
+            lo: self.lo.each_ref().map(|c| one(c)),
+            hi: self.hi.each_ref().map(|c| one(c)),
+            intensity: one(&self.intensity),
+            axis: self.axis.each_ref().map(|c| one(c)),
+            half_angle: one(&self.half_angle),
+            half_cos: one(&self.half_cos),
+            half_sin: one(&self.half_sin),
         }
-        let length = |x: Vec4, y: Vec4, z: Vec4| sqrt(x * x + y * y + z * z);
-        let s = length(ax - bx, ay - by, az - bz);
-        let c = length(ax + bx, ay + by, az + bz);
-        let norm = sqrt(s * s + c * c);
-        let (cy, sy) = (c / norm, s / norm);
-        // The products commute, so these are the scalar code's bits whichever cone is a.
-        let holds = cy.cmpge(c1 * c2 + s1 * s2);
-        let (cu, su) = (c1 * c2 - s1 * s2, s1 * c2 + c1 * s2);
-        let (cos, sin) = (cu * cy - su * sy, su * cy + cu * sy);
-        let every = sin.cmplt(Vec4::ZERO) | (sin.cmpeq(Vec4::ZERO) & cos.cmplt(Vec4::ZERO));
-        let all = Vec4::splat(-1.0);
-        let general = Vec4::select(holds, wider, Vec4::select(every, all, cos));
-        let general = Vec4::select(norm.cmpeq(Vec4::ZERO), all, general);
-        Vec4::select(same_axis, wider, general)
     }
+}
+
+/// [`LANES`] clusters' bounds (or one cluster's in every lane), a column per coordinate.
+#[derive(Clone, Copy)]
+struct Entries {
+    lo: [Vec4; 3],
+    hi: [Vec4; 3],
+    intensity: Vec4,
+    axis: [Vec4; 3],
+    half_angle: Vec4,
+    half_cos: Vec4,
+    half_sin: Vec4,
+}
+
+/// The union sizes of the clusters of `a` with those of `b`, lane by lane:
+/// [`ClusterBounds::union_size`] and [`ClusterBounds::union_cos`] with every branch a lane
+/// select, each operation in their order (so the same bits).
+#[inline(always)]
+fn sizes(a: &Entries, b: &Entries, c2: f32) -> Vec4 {
+    let extent = |k: usize| (a.hi[k].max(b.hi[k]) - a.lo[k].min(b.lo[k])).max(Vec4::ZERO);
+    let (ex, ey, ez) = (extent(0), extent(1), extent(2));
+    let diagonal = ex * ex + ey * ey + ez * ez;
+    let angular = if c2 > 0.0 {
+        let u = Vec4::ONE - union_cos(a, b);
+        Vec4::splat(c2) * u * u
+    } else {
+        Vec4::ZERO
+    };
+    (a.intensity + b.intensity) * (diagonal + angular)
+}
+
+/// [`ClusterBounds::union_cos`] of the clusters of `a` with those of `b`, lane by lane.
+#[inline(always)]
+fn union_cos(a: &Entries, b: &Entries) -> Vec4 {
+    let (c1, s1, c2, s2) = (a.half_cos, a.half_sin, b.half_cos, b.half_sin);
+    // The wider cone's sine of half its angle (the first on a tie), and its cos beta.
+    let first_wider = a.half_angle.cmpge(b.half_angle);
+    let sa = Vec4::select(first_wider, s1, s2);
+    let wider = Vec4::ONE - Vec4::splat(2.0) * sa * sa;
+    let ([ax, ay, az], [bx, by, bz]) = (a.axis, b.axis);
+    let same_axis: BVec4A = ax.cmpeq(bx) & ay.cmpeq(by) & az.cmpeq(bz);
+    if same_axis.all() {
+        // Lights on one flat surface: no lane needs the angle between the axes.
+        return wider;
+    }
+    let length = |x: Vec4, y: Vec4, z: Vec4| sqrt(x * x + y * y + z * z);
+    let s = length(ax - bx, ay - by, az - bz);
+    let c = length(ax + bx, ay + by, az + bz);
+    let norm = sqrt(s * s + c * c);
+    let (cy, sy) = (c / norm, s / norm);
+    // The products commute, so these are the scalar code's bits whichever cone is a.
+    let holds = cy.cmpge(c1 * c2 + s1 * s2);
+    let (cu, su) = (c1 * c2 - s1 * s2, s1 * c2 + c1 * s2);
+    let (cos, sin) = (cu * cy - su * sy, su * cy + cu * sy);
+    let every = sin.cmplt(Vec4::ZERO) | (sin.cmpeq(Vec4::ZERO) & cos.cmplt(Vec4::ZERO));
+    let all = Vec4::splat(-1.0);
+    let general = Vec4::select(holds, wider, Vec4::select(every, all, cos));
+    let general = Vec4::select(norm.cmpeq(Vec4::ZERO), all, general);
+    Vec4::select(same_axis, wider, general)
 }
 
 /// The square root of each lane (correctly rounded, as `f32::sqrt`).
