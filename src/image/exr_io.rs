@@ -128,8 +128,18 @@ pub fn read_exr(path: &Path) -> Result<Image> {
     })
 }
 
+/// A block (a tile or a group of scan lines) may claim this many bytes even where it is larger
+/// than its image: 1024 x 1024 tiles of four f32 channels.
+const SMALL_BLOCK_BYTES: usize = 16 << 20;
+
 /// Refuses an EXR whose header claims more pixels (in any layer, or in its display window)
-/// than we are willing to allocate.
+/// than we are willing to allocate, or blocks larger than their image.
+///
+/// The exr crate sizes the buffer of a block's bytes by the size the block claims, up to the
+/// header's largest block (tile area or scan lines per block times bytes per pixel), before it
+/// reads them: a tile of 64 x 4,194,304 pixels on a 3 x 3 image let a few hundred bytes ask
+/// for 1.8 GB (found by `fuzz/fuzz_targets/exr.rs`). Edge tiles and blocks are cut to the data
+/// window, so no real block holds more than its image, or a small block's worth.
 fn check_exr_header(path: &Path) -> Result<()> {
     let meta = exr::meta::MetaData::read_from_file(path, false)
         .map_err(|e| Error::file(path, format!("cannot read EXR: {e}")))?;
@@ -141,6 +151,28 @@ fn check_exr_header(path: &Path) -> Result<()> {
         ] {
             check_image_size(size.width() as u64, size.height() as u64)
                 .map_err(|why| Error::file(path, format!("EXR {what}: {why}")))?;
+        }
+        let bytes_per_pixel = header.channels.bytes_per_pixel;
+        let block = match header.blocks {
+            exr::meta::BlockDescription::Tiles(tiles) => {
+                tiles.tile_size.0.saturating_mul(tiles.tile_size.1)
+            }
+            exr::meta::BlockDescription::ScanLines => header
+                .compression
+                .scan_lines_per_block()
+                .saturating_mul(header.layer_size.width()),
+        }
+        .saturating_mul(bytes_per_pixel);
+        let image = header.layer_size.area().saturating_mul(bytes_per_pixel);
+        if block > image.max(SMALL_BLOCK_BYTES) {
+            return Err(Error::file(
+                path,
+                format!(
+                    "EXR blocks of {} are larger than the image ({})",
+                    crate::limits::format_bytes(block as f64),
+                    crate::limits::format_bytes(image as f64)
+                ),
+            ));
         }
     }
     Ok(())
@@ -241,5 +273,45 @@ mod tests {
             }
         }
         assert_eq!(cases, 12);
+    }
+
+    #[test]
+    fn a_tile_larger_than_its_image_is_read_and_a_huge_one_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let size = Vec2(3, 3);
+        let encoding = Encoding {
+            compression: Compression::Uncompressed,
+            blocks: Blocks::Tiles(Vec2(64, 64)),
+            line_order: LineOrder::Increasing,
+        };
+        let value = |c: usize, i: usize| (i * 3 + c) as f32;
+        let layer = Layer::new(
+            size,
+            LayerAttributes::default(),
+            encoding,
+            channels(&["R", "G", "B"], size, false, false, value),
+        );
+        let path = dir.path().join("small.exr");
+        exr::image::Image::from_layer(layer)
+            .write()
+            .to_file(&path)
+            .unwrap();
+        // A 64 x 64 tile on a 3 x 3 image is legal (edge tiles are cut to the image).
+        let image = read_exr(&path).unwrap();
+        assert_eq!(image.pixels[4], [12.0, 13.0, 14.0]);
+        // The same file claiming tiles 4,194,304 pixels high: 3 GB blocks.
+        let mut bytes = std::fs::read(&path).unwrap();
+        let at = bytes
+            .windows(9)
+            .position(|w| w == b"tiledesc\0")
+            .expect("a tile description");
+        // The type name "tiledesc", the size (4 bytes), the x size (4 bytes), then the y size.
+        let y = at + 9 + 4 + 4;
+        assert_eq!(&bytes[y..y + 4], &64u32.to_le_bytes());
+        bytes[y..y + 4].copy_from_slice(&4_194_304u32.to_le_bytes());
+        let huge = dir.path().join("huge.exr");
+        std::fs::write(&huge, &bytes).unwrap();
+        let err = read_exr(&huge).unwrap_err().to_string();
+        assert!(err.contains("larger than the image"), "{err}");
     }
 }
