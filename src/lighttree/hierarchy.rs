@@ -112,9 +112,9 @@ pub const PARALLEL: usize = 4096;
 
 /// The merges of a tree over `leaves` leaves (merge k making cluster `leaves + k`) in
 /// rounds: consecutive runs, each as long as none of its merges joins a cluster made in the
-/// run, so that a round's clusters can be made at once from those before it. The builders
-/// that merge in rounds (locally ordered, along a line) give their own rounds back; exact
-/// greedy clustering gives short runs.
+/// run, so that a round's clusters can be made at once from those before it. For the
+/// builders that merge in rounds (locally ordered, along a line) these are their rounds;
+/// exact greedy clustering gives short runs.
 pub fn rounds(leaves: usize, merges: &[[u32; 2]]) -> Vec<Range<usize>> {
     let mut rounds = Vec::new();
     let mut start = 0;

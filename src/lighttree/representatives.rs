@@ -51,28 +51,21 @@ impl Representatives {
         let mut of = vec![0; merges.len() * sets];
         for round in rounds {
             let (done, todo) = of.split_at_mut(round.start * sets);
-            let get = |child: u32, s: usize| {
-                let c = child as usize;
-                if c < leaves {
-                    child
-                } else {
-                    done[(c - leaves) * sets + s]
-                }
-            };
             let fill = |(out, (&[a, b], bits)): (&mut [u32], (&[u32; 2], &u64))| {
                 for (s, r) in out.iter_mut().enumerate() {
-                    *r = get(if bits >> s & 1 == 1 { a } else { b }, s);
+                    let child = if bits >> s & 1 == 1 { a } else { b };
+                    *r = lookup(done, leaves, sets, child, s);
                 }
             };
             let todo = &mut todo[..round.len() * sets];
-            let jobs = (&merges[round.clone()], &choices[round.clone()]);
+            let (merged, chosen) = (&merges[round.clone()], &choices[round.clone()]);
             if round.len() < PARALLEL {
                 todo.chunks_exact_mut(sets)
-                    .zip(jobs.0.iter().zip(jobs.1))
+                    .zip(merged.iter().zip(chosen))
                     .for_each(fill);
             } else {
                 todo.par_chunks_exact_mut(sets)
-                    .zip(jobs.0.par_iter().zip(jobs.1))
+                    .zip(merged.par_iter().zip(chosen))
                     .for_each(fill);
             }
         }
@@ -82,22 +75,29 @@ impl Representatives {
     /// The representative of `node` in set `set` (taken modulo the number of sets): a leaf,
     /// itself for a leaf.
     pub fn get(&self, node: u32, set: usize) -> u32 {
-        let i = node as usize;
-        if i < self.leaves {
-            node
+        // The set is almost always in range: spare the division then.
+        let set = if set < self.sets {
+            set
         } else {
-            // The set is almost always in range: spare the division then.
-            let set = if set < self.sets {
-                set
-            } else {
-                set % self.sets
-            };
-            self.of[(i - self.leaves) * self.sets + set]
-        }
+            set % self.sets
+        };
+        lookup(&self.of, self.leaves, self.sets, node, set)
     }
 
     /// The number of sets.
     pub fn sets(&self) -> usize {
         self.sets
+    }
+}
+
+/// The representative of `node` in set `set` (< `sets`) of a tree of `leaves` leaves whose
+/// clusters' representatives, `sets` per cluster in merge order, begin `of`: a leaf is its
+/// own.
+fn lookup(of: &[u32], leaves: usize, sets: usize, node: u32, set: usize) -> u32 {
+    let i = node as usize;
+    if i < leaves {
+        node
+    } else {
+        of[(i - leaves) * sets + set]
     }
 }
