@@ -15,6 +15,7 @@ pub mod color;
 pub mod cuts;
 pub mod embree;
 pub mod error;
+pub mod flat;
 pub mod gather;
 pub mod generate;
 pub mod image;

@@ -18,6 +18,7 @@ pub struct Representatives {
     leaves: usize,
     sets: usize,
     /// The representative (a leaf) of cluster `c` in set `s`: `of[(c - leaves) * sets + s]`.
+    #[serde(with = "crate::flat::compact")]
     of: Vec<u32>,
 }
 

@@ -9,6 +9,7 @@ use super::hierarchy::{Clustered, Hierarchy};
 use super::locally_ordered::RADIUS;
 use super::representatives::Representatives;
 use crate::color::luminance;
+use crate::flat::Flat;
 use crate::lights::{LightKind, LightSet, PerType};
 use crate::math::{Aabb, Cone};
 use crate::sampling::{Rng, Stream};
@@ -27,6 +28,39 @@ pub struct Node {
     /// The smallest `clamp_distance_squared` of its lights (oriented only; 0 otherwise):
     /// their G is at most cos / max(d_min^2, this).
     pub clamp_distance_squared: f32,
+}
+
+/// A node in the prepared-scene file: 16 little-endian words (intensity, box, cone, children
+/// with `u32::MAX` for none, clamp distance), so that a tile decodes its trees as a block.
+impl Flat for Node {
+    const BYTES: usize = 64;
+
+    fn put(&self, out: &mut Vec<u8>) {
+        self.intensity.put(out);
+        self.bbox.min.put(out);
+        self.bbox.max.put(out);
+        self.cone.axis.put(out);
+        self.cone.half_angle.put(out);
+        self.children.unwrap_or([u32::MAX; 2]).put(out);
+        self.clamp_distance_squared.put(out);
+    }
+
+    fn take(b: &[u8]) -> Node {
+        let children: [u32; 2] = Flat::take(&b[52..60]);
+        Node {
+            intensity: Flat::take(&b[0..12]),
+            bbox: Aabb {
+                min: Flat::take(&b[12..24]),
+                max: Flat::take(&b[24..36]),
+            },
+            cone: Cone {
+                axis: Flat::take(&b[36..48]),
+                half_angle: Flat::take(&b[48..52]),
+            },
+            children: (children != [u32::MAX; 2]).then_some(children),
+            clamp_distance_squared: Flat::take(&b[60..64]),
+        }
+    }
 }
 
 impl Clustered for Node {
@@ -82,6 +116,7 @@ pub struct LightTree {
     /// The type of its lights.
     pub kind: LightKind,
     /// Leaves (one per light, in light order) then clusters; the root is last.
+    #[serde(with = "crate::flat")]
     pub nodes: Vec<Node>,
     /// Independent sets of representatives (Walter et al. 2005 choose one at random per
     /// cluster; several independent choices let each eye ray of a pixel use its own, so that

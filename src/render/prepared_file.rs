@@ -53,8 +53,10 @@ use crate::scene::{
 pub const MAGIC: [u8; 8] = *b"lcprep\n\0";
 
 /// The version of the layout above and of the header; raised whenever either changes (2:
-/// the pilot; 3: the scene; 4: no pilot, the tiles being interleaved rows; 5: portals).
-pub const FORMAT_VERSION: u32 = 5;
+/// the pilot; 3: the scene; 4: no pilot, the tiles being interleaved rows; 5: portals; 6:
+/// the geometry's arrays, the tree nodes and the representatives as blocks of bytes,
+/// [`crate::flat`]).
+pub const FORMAT_VERSION: u32 = 6;
 
 /// What a prepared-scene file says about itself, checked before its payload is read.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -8,16 +8,21 @@ use crate::math::Aabb;
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Geometry {
     /// Vertex positions.
+    #[serde(with = "crate::flat")]
     pub positions: Vec<Vec3>,
     /// Texture coordinates, one per vertex.
+    #[serde(with = "crate::flat")]
     pub uvs: Vec<Vec2>,
     /// Counter-clockwise triangles (front side by the right-hand rule).
+    #[serde(with = "crate::flat::compact")]
     pub triangles: Vec<[u32; 3]>,
     /// Each triangle's index into `Scene::materials`.
+    #[serde(with = "crate::flat::compact")]
     pub triangle_materials: Vec<u32>,
     /// Empty in a static scene; else each vertex's displacement over the shutter, scene
     /// units: vertex i is at `positions[i]` at shutter open and moves linearly to
     /// `positions[i] + motion[i]` at close (zero for the vertices of static meshes).
+    #[serde(with = "crate::flat")]
     pub motion: Vec<Vec3>,
 }
 
