@@ -6,13 +6,13 @@
 # input in fuzz/artifacts/TARGET/ and printing how to reproduce it. Installs the nightly
 # toolchain (minimal profile) and cargo-fuzz first if they are missing.
 #
-#   scripts/fuzz.sh [TARGET...]     # default: scene obj_mtl exr sparse
+#   scripts/fuzz.sh [TARGET...]     # default: scene obj_mtl exr sparse prepared
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds="${FUZZ_SECONDS:-45}"
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(scene obj_mtl exr sparse)
+[ ${#targets[@]} -gt 0 ] || targets=(scene obj_mtl exr sparse prepared)
 
 if ! rustup run nightly rustc --version > /dev/null 2>&1; then
   echo "fuzz: installing the nightly toolchain (libFuzzer's sanitizer flags need it)" >&2

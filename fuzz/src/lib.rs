@@ -49,10 +49,16 @@ pub fn render_tiny(mut scene: Scene) {
     let Ok(prepared) = Prepared::new(scene, 1) else {
         return;
     };
+    render_finite(&prepared);
+}
+
+/// Renders `prepared` (its film as it is: keep it tiny) by brute force, lightcuts and mdlc,
+/// and panics (a finding) if a pixel is not finite or Embree reported an error.
+pub fn render_finite(prepared: &Prepared) {
     for method in [Method::Brute, Method::Lightcuts, Method::Mdlc] {
         let mut options = RenderOptions::new(method, Selection::Full);
         options.threads = 1;
-        let output = render(&prepared, &options).expect("a loaded scene renders");
+        let output = render(prepared, &options).expect("a loaded scene renders");
         prepared
             .rays
             .check_queries()
