@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A bounded run of every fuzz target (fuzz/, cargo-fuzz): each starts from its seeds
 # (fuzz/seeds/TARGET: the bundled scene, OBJ and MTL, small EXR and sparse files rendered from
-# it) and runs for FUZZ_SECONDS (default 45) seconds; the run fails on the first crash, panic,
+# it; the prepared-file target's inputs are changes to a file it prepares itself at start) and
+# runs for FUZZ_SECONDS (default 45) seconds; the run fails on the first crash, panic,
 # non-finite pixel, oversized allocation (over 2 GB) or input taking over 10 s, leaving the
 # input in fuzz/artifacts/TARGET/ and printing how to reproduce it. Installs the nightly
 # toolchain (minimal profile) and cargo-fuzz first if they are missing.

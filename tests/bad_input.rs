@@ -786,3 +786,25 @@ fn a_scene_without_lights_and_unused_mtl_keys_are_warned_of() {
     assert!(o.status.success());
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_lens_wider_than_the_coordinate_limit_is_refused_before_embree_sees_its_rays() {
+    // An aperture of 6e23 put the eye rays' origins beyond what Embree traces (it aborts);
+    // a focus distance of 1e21 is past what the directions can be made from.
+    let dir = Dir::new();
+    dir.write("floor.obj", FLOOR_OBJ);
+    for lens in [
+        "aperture_radius = 6e23\n",
+        "aperture_radius = 1.0\nfocus_distance = 1e21\n",
+    ] {
+        let text = floor_scene(8, 6, "")
+            .replace("fov_y_deg = 60.0\n", &format!("fov_y_deg = 60.0\n{lens}"));
+        let s = dir.write("scene.toml", text);
+        let s = s.to_str().unwrap();
+        let err = render(&dir, s);
+        assert!(
+            err.contains(&format!("{s}:5:")) && err.contains("aperture_radius"),
+            "{lens}: {err}"
+        );
+    }
+}

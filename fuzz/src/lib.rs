@@ -16,7 +16,9 @@ pub const CORNELL_MTL: &str = include_str!("../../scenes/cornell-box/cornell-box
 pub fn scratch() -> &'static Path {
     static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("lightcuts-fuzz-{}", std::process::id()));
+        // The process id at a fixed width: the prepared-file target's payload holds this
+        // path, and an input's offsets must land on the same fields in every process.
+        let dir = std::env::temp_dir().join(format!("lightcuts-fuzz-{:010}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("scratch folder");
         std::fs::write(dir.join("cornell-box.obj"), CORNELL_OBJ).expect("write");
         std::fs::write(dir.join("cornell-box.mtl"), CORNELL_MTL).expect("write");
@@ -41,7 +43,10 @@ pub fn render_tiny(mut scene: Scene) {
     scene.film.height = 2;
     scene.film.spp = 1;
     scene.area_light_samples = scene.area_light_samples.min(32);
-    for map in [&mut scene.environment, &mut scene.sky].into_iter().flatten() {
+    for map in [&mut scene.environment, &mut scene.sky]
+        .into_iter()
+        .flatten()
+    {
         map.lights = map.lights.min(16);
     }
     scene.indirect.vpls = scene.indirect.vpls.min(16);

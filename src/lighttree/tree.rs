@@ -279,31 +279,7 @@ impl LightTrees {
 
     /// Builds a tree for each light type present in `lights`, clustered by `builder`.
     pub fn build_with(lights: &LightSet, seed: u64, sets: usize, builder: Builder) -> LightTrees {
-        let omni = lights
-            .omni
-            .iter()
-            .map(|l| leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z)))
-            .collect();
-        // A moving light's leaf holds it at every time of the shutter: its box spans both
-        // ends of its (linear) path, and every bound over the box holds at any time.
-        let path = |i: usize, p: Vec3| match lights.motion.get(i) {
-            Some(&d) => Aabb::point(p).union(Aabb::point(p + d)),
-            None => Aabb::point(p),
-        };
-        let oriented: Vec<Node> = lights
-            .oriented
-            .iter()
-            .enumerate()
-            .map(|(i, l)| Node {
-                clamp_distance_squared: l.clamp_distance_squared,
-                ..leaf(l.intensity, path(i, l.position), Cone::of(l.normal))
-            })
-            .collect();
-        let directional = lights
-            .directional
-            .iter()
-            .map(|l| leaf(l.intensity, Aabb::point(l.direction), Cone::of(Vec3::Z)))
-            .collect();
+        let [omni, oriented, directional] = leaves(lights);
         let c2 = oriented
             .iter()
             .fold(Aabb::EMPTY, |b, n| b.union(n.bbox))
@@ -344,6 +320,64 @@ impl LightTrees {
         self.as_array().into_iter().flatten()
     }
 
+    /// Whether these trees can be trees of `lights` ([`LightTrees::build`]'s, whichever
+    /// clusters it merged), as far as a pass in node order can tell: each tree's leaves are
+    /// its type's lights' leaves, in order; each cluster's children come before it, and its
+    /// intensity, box, cone and clamp distance are finite and in range (a non-negative
+    /// intensity, an ordered box, a unit axis, a half-angle in [0, pi]), as are its boxes
+    /// over the shutter. What a prepared file read back must hold before a render trusts
+    /// it: every bound and estimate is then finite. (That each cluster is exactly its
+    /// children's union would take a visit of both children per cluster: on Grand Central,
+    /// 0.035 s of cache misses, a tenth of a tile's fixed cost; its payload's checksum
+    /// stands for that.)
+    pub fn check(&self, lights: &LightSet) -> std::result::Result<(), String> {
+        let kinds = [LightKind::Omni, LightKind::Oriented, LightKind::Directional];
+        for ((tree, leaves), kind) in self.as_array().into_iter().zip(leaves(lights)).zip(kinds) {
+            let Some(tree) = tree else {
+                continue;
+            };
+            let bad = |i: usize, what: &str| Err(format!("node {i} of the {kind:?} tree: {what}"));
+            let n = leaves.len();
+            if tree.nodes.len() + 1 != 2 * n {
+                return Err(format!("the {kind:?} tree does not fit its {n} lights"));
+            }
+            for (i, (node, leaf)) in tree.nodes.iter().zip(&leaves).enumerate() {
+                if node != leaf {
+                    return bad(i, "not its light's leaf");
+                }
+            }
+            let ordered =
+                |b: &Aabb| b.min.is_finite() && b.max.is_finite() && b.min.cmple(b.max).all();
+            for (i, node) in tree.nodes.iter().enumerate().skip(n) {
+                let children = node
+                    .children
+                    .is_some_and(|c| c.iter().all(|&c| (c as usize) < i));
+                let c = &node.cone;
+                let values = node.intensity.is_finite()
+                    && node.intensity.min_element() >= 0.0
+                    && ordered(&node.bbox)
+                    && c.axis.is_finite()
+                    && (c.axis.length_squared() - 1.0).abs() < 1e-4
+                    && (0.0..=std::f32::consts::PI).contains(&c.half_angle)
+                    && node.clamp_distance_squared.is_finite()
+                    && node.clamp_distance_squared >= 0.0;
+                if !(children && values) {
+                    return bad(i, "a cluster out of order or with a value out of its range");
+                }
+            }
+            let moving = kind == LightKind::Oriented && lights.moves();
+            if moving == tree.ends.is_empty()
+                || (moving && tree.ends.len() != tree.nodes.len())
+                || !tree.ends.iter().flatten().all(ordered)
+            {
+                return Err(format!(
+                    "the {kind:?} tree's boxes over the shutter do not fit it"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Node counts.
     pub fn sizes(&self) -> TreeSizes {
         let n = |t: &Option<LightTree>| t.as_ref().map_or(0, |t| t.nodes.len());
@@ -354,6 +388,36 @@ impl LightTrees {
             representative_sets: self.iter().next().map_or(0, LightTree::sets),
         }
     }
+}
+
+/// Each light's leaf, by type in [`LightKind`] order.
+fn leaves(lights: &LightSet) -> [Vec<Node>; 3] {
+    let omni = lights
+        .omni
+        .iter()
+        .map(|l| leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z)))
+        .collect();
+    // A moving light's leaf holds it at every time of the shutter: its box spans both
+    // ends of its (linear) path, and every bound over the box holds at any time.
+    let path = |i: usize, p: Vec3| match lights.motion.get(i) {
+        Some(&d) => Aabb::point(p).union(Aabb::point(p + d)),
+        None => Aabb::point(p),
+    };
+    let oriented = lights
+        .oriented
+        .iter()
+        .enumerate()
+        .map(|(i, l)| Node {
+            clamp_distance_squared: l.clamp_distance_squared,
+            ..leaf(l.intensity, path(i, l.position), Cone::of(l.normal))
+        })
+        .collect();
+    let directional = lights
+        .directional
+        .iter()
+        .map(|l| leaf(l.intensity, Aabb::point(l.direction), Cone::of(Vec3::Z)))
+        .collect();
+    [omni, oriented, directional]
 }
 
 fn leaf(intensity: Vec3, bbox: Aabb, cone: Cone) -> Node {

@@ -45,8 +45,8 @@ use crate::limits::{
 };
 use crate::math::Aabb;
 use crate::scene::{
-    Environment, EnvironmentLight, Film, Fingerprint, Geometry, IndirectSettings, LatLong, Lens,
-    Lobe, Material, Medium, Placement, Portal, Scene, Settings, Texture, View,
+    Camera, Environment, EnvironmentLight, Film, Fingerprint, Geometry, IndirectSettings, LatLong,
+    Lens, Lobe, Material, Medium, Placement, Portal, Scene, Settings, Texture, View,
 };
 
 /// The first eight bytes of a prepared-scene file.
@@ -248,8 +248,10 @@ impl PreparedFile {
         if counts.as_array().map(|&n| n as u64) != header.lights {
             return Err(bad("the light counts differ from its header's".into()));
         }
+        check_lights("the lights", &lights).map_err(bad)?;
         check_trees(&lights, &trees, header.representative_sets as usize).map_err(bad)?;
         check_scene(&scene).map_err(bad)?;
+        check_film(&written.film).map_err(bad)?;
         scene.path = scene_path.to_path_buf();
         scene.inputs = inputs;
         scene.film = written.film;
@@ -357,8 +359,57 @@ fn read_header(
 /// own sizes as they are decoded): vertices, uvs and motions of one count, triangles'
 /// vertices and materials among them, materials' textures among the textures; and what
 /// loading limits that would otherwise pass unseen: finite vertices within
-/// [`MAX_COORDINATE`], the medium's gather points per eye ray.
+/// [`MAX_COORDINATE`], the medium's gather points per eye ray; and the values loading checks
+/// that a render then trusts: a view a camera can be made of, materials, texels and maps
+/// finite and non-negative, the `[[light]]`s, the sun and the medium. (A file that decodes
+/// with a sound checksum passes them all; they keep one made to fit from panicking a render
+/// or giving it NaN, which the prepared-file fuzz target checks.)
 fn check_scene(scene: &Scene) -> Result<(), String> {
+    check_view(&scene.view)?;
+    check_lights("the scene's [[light]]s", &scene.lights)?;
+    if let Some(sun) = &scene.sun
+        && !(unit(sun.direction) && radiant(sun.intensity))
+    {
+        return Err("the sun is not a unit direction with a finite, non-negative intensity".into());
+    }
+    for m in &scene.materials {
+        let lobe = match m.lobe {
+            Lobe::None => true,
+            Lobe::Phong { ks, exponent } => radiant(ks) && exponent.is_finite() && exponent >= 0.0,
+            Lobe::Ward { ks, alpha } => radiant(ks) && alpha.is_finite() && alpha > 0.0,
+        };
+        if !(radiant(m.kd) && radiant(m.emission) && lobe) {
+            return Err(format!(
+                "material '{}' has a value out of its range",
+                m.name
+            ));
+        }
+    }
+    if scene
+        .textures
+        .iter()
+        .any(|t| !t.texels().iter().all(|&c| radiant(c)))
+    {
+        return Err("a texture has a texel that is not finite and non-negative".into());
+    }
+    for map in [&scene.environment, &scene.sky].into_iter().flatten() {
+        let e = &map.map;
+        let sound = e.scale().is_finite()
+            && e.scale() >= 0.0
+            && e.rotation().is_finite()
+            && e.map().texels.iter().all(|&c| radiant(c));
+        if !sound {
+            return Err("a map around the scene has a value that is not finite".into());
+        }
+    }
+    if let Some(m) = &scene.medium
+        && !(radiant(m.sigma_a)
+            && radiant(m.sigma_s)
+            && placed(&m.bounds.min)
+            && placed(&m.bounds.max))
+    {
+        return Err("the medium has a value out of its range".into());
+    }
     let g = &scene.geometry;
     let n = g.positions.len();
     if g.uvs.len() != n || !(g.motion.is_empty() || g.motion.len() == n) {
@@ -376,7 +427,6 @@ fn check_scene(scene: &Scene) -> Result<(), String> {
         ));
     }
     // Loading refuses these; Embree and the bounds would take them in silently.
-    let placed = |v: &Vec3| v.is_finite() && v.abs().max_element() <= MAX_COORDINATE;
     if let Some(v) = g.positions.iter().chain(&g.motion).position(|v| !placed(v)) {
         return Err(format!(
             "vertex {} is not finite or beyond {MAX_COORDINATE:e}",
@@ -429,6 +479,69 @@ fn check_scene(scene: &Scene) -> Result<(), String> {
     Ok(())
 }
 
+/// A finite point within [`MAX_COORDINATE`], as loading accepts.
+fn placed(v: &Vec3) -> bool {
+    v.is_finite() && v.abs().max_element() <= MAX_COORDINATE
+}
+
+/// A colour (intensity, reflectance, radiance) with finite, non-negative channels.
+fn radiant(c: Vec3) -> bool {
+    c.is_finite() && c.min_element() >= 0.0
+}
+
+/// A unit vector, to the rounding of a normalised one.
+fn unit(v: Vec3) -> bool {
+    v.is_finite() && (v.length_squared() - 1.0).abs() < 1e-4
+}
+
+/// The view loading accepts: a camera can be made of it, its lens opened and its shutter
+/// ordered (a render makes its camera expecting that).
+fn check_view(view: &View) -> Result<(), String> {
+    let camera = Camera::new(view.position, view.look_at, view.up, view.fov_y_deg, 1, 1)
+        .filter(|_| [view.position, view.look_at, view.up].iter().all(placed))
+        .and_then(|c| c.with_lens(view.lens));
+    let [open, close] = view.shutter;
+    if camera.is_none() || !(open.is_finite() && close.is_finite() && open <= close) {
+        return Err("the camera's view, lens or shutter is not one a scene file may give".into());
+    }
+    Ok(())
+}
+
+/// The film loading accepts: at least one pixel and one eye ray, within the limits.
+fn check_film(film: &Film) -> Result<(), String> {
+    if film.width == 0 || film.height == 0 || film.spp == 0 {
+        return Err("a film without pixels or eye rays".into());
+    }
+    film.problem().map_or(Ok(()), Err)
+}
+
+/// Point lights (`what`) as the renderers take them: finite positions within
+/// [`MAX_COORDINATE`] and motions, unit normals and directions, finite non-negative
+/// intensities and clamp distances.
+fn check_lights(what: &str, lights: &LightSet) -> Result<(), String> {
+    let omni = lights
+        .omni
+        .iter()
+        .all(|l| placed(&l.position) && radiant(l.intensity));
+    let oriented = lights.oriented.iter().all(|l| {
+        placed(&l.position)
+            && unit(l.normal)
+            && radiant(l.intensity)
+            && l.clamp_distance_squared.is_finite()
+            && l.clamp_distance_squared >= 0.0
+    });
+    let directional = lights
+        .directional
+        .iter()
+        .all(|l| unit(l.direction) && radiant(l.intensity));
+    let motion = lights.motion.iter().all(placed)
+        && (lights.motion.is_empty() || lights.motion.len() == lights.oriented.len());
+    if !(omni && oriented && directional && motion) {
+        return Err(format!("{what} have a value out of its range"));
+    }
+    Ok(())
+}
+
 /// Checks what the renderers index by without bounds they could check: each tree has its
 /// type's lights as leaves and one cluster per merge, children before their parent, and
 /// representatives among the leaves. A decoded file with a sound checksum passes; this
@@ -468,7 +581,8 @@ fn check_trees(lights: &LightSet, trees: &LightTrees, sets: usize) -> Result<(),
             }
         }
     }
-    Ok(())
+    // The structure is sound: now the values, which every bound and estimate trusts.
+    trees.check(lights)
 }
 
 /// SHA-256 of a fixed payload, serialised: a scene with one of everything a scene can hold
@@ -635,6 +749,51 @@ mod tests {
         assert_eq!(points, "0 gather points per eye ray in the medium");
         assert!(broken(&|s| s.geometry.motion.truncate(2)).contains("motions"));
         assert!(broken(&|s| s.geometry.triangle_materials.clear()).contains("materials"));
+        // Values a scene file could not give, each of which a render would trust: a view
+        // no camera can be made of (the fuzz target's first finding: a panic), a lens, a
+        // shutter, a material, a texel, a map's texel, a [[light]], the sun, the medium.
+        let view = "the camera's view, lens or shutter is not one a scene file may give";
+        assert_eq!(broken(&|s| s.view.look_at = s.view.position), view);
+        assert_eq!(broken(&|s| s.view.fov_y_deg = f32::NAN), view);
+        assert_eq!(broken(&|s| s.view.lens.focus_distance = 0.0), view);
+        assert_eq!(broken(&|s| s.view.shutter = [1.0, 0.0]), view);
+        let kd = broken(&|s| s.materials[0].kd.y = -0.5);
+        assert_eq!(kd, "material 'probe' has a value out of its range");
+        assert!(broken(&|s| s.textures[0] = Texture::new(1, 1, vec![Vec3::NAN])).contains("texel"));
+        assert!(
+            broken(&|s| {
+                let e = s.environment.as_mut().unwrap();
+                e.map = Environment::new(LatLong::new(2, 1, vec![Vec3::ONE, Vec3::NAN]), 1.0, 0.0)
+            })
+            .contains("map")
+        );
+        assert!(broken(&|s| s.lights.directional[0].direction = Vec3::ONE).contains("[[light]]"));
+        assert!(broken(&|s| s.sun.as_mut().unwrap().intensity.x = f32::NAN).contains("sun"));
+        assert!(broken(&|s| s.medium.as_mut().unwrap().sigma_s.z = -1.0).contains("medium"));
+        assert!(
+            check_film(&Film {
+                width: 0,
+                height: 2,
+                spp: 1
+            })
+            .is_err()
+        );
+        assert!(
+            check_film(&Film {
+                width: 2,
+                height: 2,
+                spp: 0
+            })
+            .is_err()
+        );
+        assert_eq!(
+            check_film(&Film {
+                width: 2,
+                height: 2,
+                spp: 1
+            }),
+            Ok(())
+        );
 
         // Textures and maps whose texels do not fill them are refused as they are decoded.
         let short = postcard::to_allocvec(&(2usize, 2usize, vec![Vec3::ONE; 3])).unwrap();
@@ -671,5 +830,34 @@ mod tests {
         let mut missing = trees.clone();
         missing.omni = None;
         assert!(check_trees(&lights, &missing, 2).is_err(), "no tree");
+        // Values: a leaf that is not its light's, a cluster's NaN, a cone wider than the
+        // sphere, a box turned inside out; and lights that no scene gives.
+        let node = |f: &dyn Fn(&mut crate::lighttree::Node)| {
+            let mut t = trees.clone();
+            f(&mut t.omni.as_mut().unwrap().nodes[6]);
+            check_trees(&lights, &t, 2).unwrap_err()
+        };
+        assert!(node(&|n| n.intensity.x = f32::NAN).contains("node 6"));
+        assert!(node(&|n| n.cone.half_angle = 4.0).contains("out of its range"));
+        assert!(node(&|n| std::mem::swap(&mut n.bbox.min, &mut n.bbox.max)).contains("node 6"));
+        let mut leaf = trees.clone();
+        leaf.omni.as_mut().unwrap().nodes[2].intensity *= 2.0;
+        assert!(
+            check_trees(&lights, &leaf, 2)
+                .unwrap_err()
+                .contains("light's leaf")
+        );
+        let mut dark = lights.clone();
+        dark.omni[1].intensity.y = -1.0;
+        assert!(check_lights("the lights", &dark).is_err());
+        let mut bent = LightSet::default();
+        bent.oriented.push(OrientedLight {
+            position: Vec3::ZERO,
+            normal: Vec3::new(0.0, 2.0, 0.0),
+            intensity: Vec3::ONE,
+            clamp_distance_squared: 0.0,
+        });
+        assert!(check_lights("the lights", &bent).is_err());
+        assert_eq!(check_lights("the lights", &lights), Ok(()));
     }
 }

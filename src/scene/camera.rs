@@ -3,6 +3,7 @@
 use glam::{Vec2, Vec3};
 
 use crate::embree::Ray;
+use crate::limits::MAX_COORDINATE;
 use crate::sampling::square_to_disk;
 
 /// A pinhole camera, or a thin lens when its aperture is open. Film coordinates are pixels
@@ -49,6 +50,12 @@ impl Lens {
     }
 }
 
+/// The farthest plane of focus, world units. Only the eye rays' directions depend on it
+/// (toward the position plus at most about 10^6 times it, at a field of view just under 180
+/// degrees, far inside f32), and the default (the distance to `look_at`, up to 3.5e15 within
+/// the coordinate limit) must pass.
+pub const MAX_FOCUS_DISTANCE: f32 = 1e20;
+
 impl Camera {
     /// A camera at `position` looking at `look_at`, vertical field of view `fov_y_deg` degrees,
     /// for an image of `width` x `height` pixels. `None` if the view is degenerate (look_at at
@@ -81,13 +88,15 @@ impl Camera {
         })
     }
 
-    /// The same camera with a thin lens; `None` unless the aperture radius is finite and
-    /// >= 0 and the focus distance finite and > 0.
+    /// The same camera with a thin lens; `None` unless the aperture radius is in [0,
+    /// [`MAX_COORDINATE`]] and the focus distance in (0, [`MAX_FOCUS_DISTANCE`]]. An eye ray
+    /// leaves from up to the aperture radius off the camera's position, and Embree aborts on
+    /// a ray whose origin is beyond 1.8e18 (a prepared file whose aperture was damaged to
+    /// 6e23 did: found by the prepared-file fuzz target).
     pub fn with_lens(self, lens: Lens) -> Option<Camera> {
-        let valid = lens.aperture_radius.is_finite()
-            && lens.aperture_radius >= 0.0
-            && lens.focus_distance.is_finite()
-            && lens.focus_distance > 0.0;
+        let valid = (0.0..=MAX_COORDINATE).contains(&lens.aperture_radius)
+            && lens.focus_distance > 0.0
+            && lens.focus_distance <= MAX_FOCUS_DISTANCE;
         let r = lens.aperture_radius;
         let aperture = (self.right.normalize() * r, self.up.normalize() * r);
         valid.then_some(Camera {
@@ -206,12 +215,21 @@ mod tests {
                 .is_none()
         );
         assert!(
-            c.with_lens(Lens {
-                aperture_radius: 1.0,
-                focus_distance: 0.0
-            })
-            .is_none()
+            c.clone()
+                .with_lens(Lens {
+                    aperture_radius: 1.0,
+                    focus_distance: 0.0
+                })
+                .is_none()
         );
+        // An aperture or a focus beyond the coordinate limit: eye rays Embree would abort on.
+        for (aperture_radius, focus_distance) in [(6e23, 1.0), (1.0, 1e21), (1e15, 1e20)] {
+            let lens = Lens {
+                aperture_radius,
+                focus_distance,
+            };
+            assert_eq!(c.clone().with_lens(lens).is_some(), aperture_radius == 1e15);
+        }
     }
 
     #[test]

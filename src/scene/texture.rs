@@ -85,6 +85,11 @@ impl Texture {
         self.texels.iter().fold(Vec3::ZERO, |m, &t| m.max(t))
     }
 
+    /// The texels, row-major, first row at the top.
+    pub fn texels(&self) -> &[Vec3] {
+        &self.texels
+    }
+
     /// Columns and rows of texels.
     pub fn size(&self) -> (usize, usize) {
         (self.width, self.height)

@@ -96,7 +96,7 @@ pub(super) fn view(src: &Source, section: toml::Spanned<CameraSection>) -> Resul
         return Err(at(
             camera_span,
             format!(
-                "[camera] aperture_radius must be a finite number >= 0 and focus_distance a finite number > 0, found {} and {}",
+                "[camera] aperture_radius must be a number from 0 to 1e15 and focus_distance a number over 0 and at most 1e20, found {} and {}",
                 view.lens.aperture_radius, view.lens.focus_distance
             ),
         ));
