@@ -20,7 +20,11 @@ pub struct Camera {
     width: f32,
     height: f32,
     lens: Lens,
-    /// The unit right and up vectors scaled to the aperture radius: the lens disk's axes.
+    /// The unit right and up vectors. Kept, not recovered from `right` and `up`: at a field
+    /// of view of 1e-30 degrees their squared lengths underflow to 0, and normalising them
+    /// gave NaN eye rays (found by the prepared-file fuzz target).
+    axes: (Vec3, Vec3),
+    /// `axes` scaled to the aperture radius: the lens disk's axes.
     aperture: (Vec3, Vec3),
 }
 
@@ -84,6 +88,7 @@ impl Camera {
             width: width as f32,
             height: height as f32,
             lens: Lens::PINHOLE,
+            axes: (right, true_up),
             aperture: (Vec3::ZERO, Vec3::ZERO),
         })
     }
@@ -98,7 +103,7 @@ impl Camera {
             && lens.focus_distance > 0.0
             && lens.focus_distance <= MAX_FOCUS_DISTANCE;
         let r = lens.aperture_radius;
-        let aperture = (self.right.normalize() * r, self.up.normalize() * r);
+        let aperture = (self.axes.0 * r, self.axes.1 * r);
         valid.then_some(Camera {
             lens,
             aperture,
@@ -230,6 +235,21 @@ mod tests {
             };
             assert_eq!(c.clone().with_lens(lens).is_some(), aperture_radius == 1e15);
         }
+    }
+
+    #[test]
+    fn a_lens_on_the_narrowest_view_gives_finite_rays() {
+        // The field of view the prepared-file fuzz target made of a damaged 39.3 degrees.
+        let lens = Lens {
+            aperture_radius: 1.8e-40,
+            focus_distance: 800.0,
+        };
+        let c = Camera::new(Vec3::ZERO, -Vec3::Z, Vec3::Y, 4.8e-31, 3, 2)
+            .and_then(|c| c.with_lens(lens))
+            .unwrap();
+        let ray = c.lens_ray(Vec2::new(2.5, 0.5), Vec2::new(0.9, 0.1));
+        assert!(ray.origin.is_finite() && ray.dir.is_finite(), "{ray:?}");
+        assert!((ray.dir - -Vec3::Z).length() < 1e-6);
     }
 
     #[test]
