@@ -89,6 +89,19 @@ impl Representatives {
     pub fn sets(&self) -> usize {
         self.sets
     }
+
+    /// Whether these are the representatives of a tree of `nodes` nodes over `leaves`
+    /// leaves, so that [`Representatives::get`] of any of its nodes stays in bounds: at least
+    /// one set, and one entry per set for each cluster. (A decoded prepared file holds
+    /// whatever it holds: an entry short panicked its check, found by its fuzz target.)
+    pub fn fit(&self, nodes: usize, leaves: usize) -> bool {
+        self.leaves == leaves
+            && self.sets >= 1
+            && nodes
+                .checked_sub(leaves)
+                .and_then(|clusters| clusters.checked_mul(self.sets))
+                == Some(self.of.len())
+    }
 }
 
 /// The representative of `node` in set `set` (< `sets`) of a tree of `leaves` leaves whose
@@ -100,5 +113,26 @@ fn lookup(of: &[u32], leaves: usize, sets: usize, node: u32, set: usize) -> u32 
         node
     } else {
         of[(i - leaves) * sets + set]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn representatives_fit_only_a_tree_with_an_entry_per_set_for_each_cluster() {
+        // Three leaves and two clusters, two sets: four entries.
+        let reps = |leaves, sets, entries| Representatives {
+            leaves,
+            sets,
+            of: vec![0; entries],
+        };
+        assert!(reps(3, 2, 4).fit(5, 3));
+        assert!(!reps(3, 2, 3).fit(5, 3), "an entry short");
+        assert!(!reps(3, 2, 5).fit(5, 3), "an entry over");
+        assert!(!reps(2, 2, 4).fit(5, 3), "other leaves");
+        assert!(!reps(3, 0, 0).fit(5, 3), "no set");
+        assert!(!reps(3, 2, 4).fit(2, 3), "fewer nodes than leaves");
     }
 }

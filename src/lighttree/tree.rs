@@ -243,6 +243,12 @@ impl LightTree {
         self.representatives.sets()
     }
 
+    /// Whether its representatives are those of a tree of its nodes over `lights` lights
+    /// ([`Representatives::fit`]): then every [`LightTree::representative`] is in bounds.
+    pub fn representatives_fit(&self, lights: usize) -> bool {
+        self.representatives.fit(self.nodes.len(), lights)
+    }
+
     /// The root's index.
     pub fn root(&self) -> u32 {
         self.nodes.len() as u32 - 1

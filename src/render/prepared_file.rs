@@ -566,7 +566,11 @@ fn check_trees(lights: &LightSet, trees: &LightTrees, sets: usize) -> Result<(),
             }
             continue;
         };
-        if n == 0 || tree.nodes.len() != 2 * n - 1 || tree.sets() != sets.max(1) {
+        if n == 0
+            || tree.nodes.len() != 2 * n - 1
+            || tree.sets() != sets.max(1)
+            || !tree.representatives_fit(n)
+        {
             return Err(format!("the {name} tree does not fit its {n} lights"));
         }
         for (i, node) in tree.nodes.iter().enumerate() {
