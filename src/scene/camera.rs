@@ -140,10 +140,19 @@ impl Camera {
         // the plane of focus at `focus_distance` times it.
         let focus = self.position + through * self.lens.focus_distance;
         let disk = square_to_disk(lens);
-        let origin = self.position + self.aperture.0 * disk.x + self.aperture.1 * disk.y;
+        let offset = self.aperture.0 * disk.x + self.aperture.1 * disk.y;
+        let origin = self.position + offset;
+        // With a plane of focus far closer than the position is to the world's origin
+        // (1.1e-14 at 800 units: a damaged prepared file, found by its fuzz target) the
+        // focus point rounds onto the origin and the difference is 0. Taken relative to
+        // the camera it is not; and should that vanish too, the pinhole's direction.
+        let dir = (focus - origin)
+            .try_normalize()
+            .or_else(|| (through * self.lens.focus_distance - offset).try_normalize())
+            .unwrap_or_else(|| through.normalize());
         Ray {
             origin,
-            dir: (focus - origin).normalize(),
+            dir,
             time: 0.0,
         }
     }
@@ -250,6 +259,31 @@ mod tests {
         let ray = c.lens_ray(Vec2::new(2.5, 0.5), Vec2::new(0.9, 0.1));
         assert!(ray.origin.is_finite() && ray.dir.is_finite(), "{ray:?}");
         assert!((ray.dir - -Vec3::Z).length() < 1e-6);
+        // A plane of focus 1.1e-14 in front of a camera 800 units from the world's origin
+        // (the fuzz target's second such finding): the focus point rounds onto the origin.
+        let near = Lens {
+            aperture_radius: 3.12e-43,
+            focus_distance: 1.11e-14,
+        };
+        let pinhole = Camera::new(
+            Vec3::new(278.0, 273.0, -800.0),
+            Vec3::new(278.0, 273.0, 0.0),
+            Vec3::Y,
+            39.3,
+            3,
+            2,
+        )
+        .unwrap();
+        let c = pinhole.clone().with_lens(near).unwrap();
+        for film in [
+            Vec2::new(0.5, 0.5),
+            Vec2::new(1.5, 1.0),
+            Vec2::new(2.9, 1.9),
+        ] {
+            let ray = c.lens_ray(film, Vec2::new(0.9, 0.1));
+            // Through a focus point at the lens: the pinhole's direction.
+            assert!((ray.dir - pinhole.ray(film).dir).length() < 1e-6, "{ray:?}");
+        }
     }
 
     #[test]
