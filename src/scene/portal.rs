@@ -276,7 +276,10 @@ pub fn may_reach_infinity(portals: &Portals, origin: Vec3, dir: Vec3) -> bool {
 
 /// For property tests: a portal (corner within 100 units of the origin, edges up to 10, not
 /// along one line), a point of it, a unit direction and a distance from 1e-3 to 1,000: the
-/// ray from `point - distance * dir` along `dir` aims through the portal.
+/// ray from `point - distance * dir` along `dir` aims through the portal. The distance is
+/// drawn log-uniformly from whole thousandths of its decades: proptest's own sampler for an
+/// f32 range that starts away from 0 can fail its internal assertion (`self.low - result <
+/// initial.step`) on rare seeds, which it did once in CI (2026-12-24).
 #[cfg(test)]
 pub(crate) fn ray_through_portal()
 -> impl proptest::strategy::Strategy<Value = (Portal, Vec3, Vec3, f32)> {
@@ -293,7 +296,7 @@ pub(crate) fn ray_through_portal()
         0.0f32..=1.0,
         0.0f32..=1.0,
         unit,
-        1e-3f32..1000.0,
+        (0u32..=6000).prop_map(|k| 10f32.powf(k as f32 / 1000.0 - 3.0)),
     )
         .prop_map(|(corner, u, v, s, t, dir, distance)| {
             let portal = Portal {
