@@ -85,12 +85,11 @@ enum Search {
 
 fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Clustering {
     let n = leaves.len();
-    let Clustering {
-        mut merges,
-        mut clusters,
-    } = Clustering::of_leaves(leaves);
+    let mut merges = Vec::with_capacity(n.saturating_sub(1));
+    let mut clusters = Vec::with_capacity((2 * n).saturating_sub(1));
+    clusters.extend_from_slice(leaves);
     if n < 2 {
-        return Clustering { merges, clusters };
+        return Clustering::of_all(n, merges, clusters);
     }
     let mut alive = vec![true; n];
     alive.reserve(n - 1);
@@ -160,7 +159,7 @@ fn greedy(leaves: &[ClusterBounds], c2: f32, search: Search) -> Clustering {
             heap.push(c);
         }
     }
-    Clustering { merges, clusters }
+    Clustering::of_all(n, merges, clusters)
 }
 
 /// A kd-tree node waiting in a best-first search, smallest bound first.

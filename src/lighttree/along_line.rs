@@ -12,9 +12,10 @@ use super::cluster::{ClusterBounds, Clustering};
 /// round as it is).
 pub fn along_line(leaves: &[ClusterBounds]) -> Clustering {
     let n = leaves.len();
-    let mut clustering = Clustering::of_leaves(leaves);
+    let mut merges = Vec::with_capacity(n.saturating_sub(1));
+    let mut clusters = leaves.to_vec();
     if n < 2 {
-        return clustering;
+        return Clustering::of_all(n, merges, clusters);
     }
     let bbox = leaves.iter().fold(leaves[0].bbox, |b, l| b.union(l.bbox));
     let axis = (bbox.max - bbox.min).max_position();
@@ -26,11 +27,10 @@ pub fn along_line(leaves: &[ClusterBounds]) -> Clustering {
         for pair in live.chunks(2) {
             match *pair {
                 [a, b] => {
-                    let union =
-                        clustering.clusters[a as usize].union(&clustering.clusters[b as usize]);
-                    next.push(clustering.clusters.len() as u32);
-                    clustering.merges.push([a, b]);
-                    clustering.clusters.push(union);
+                    let union = clusters[a as usize].union(&clusters[b as usize]);
+                    next.push(clusters.len() as u32);
+                    merges.push([a, b]);
+                    clusters.push(union);
                 }
                 [a] => next.push(a),
                 _ => unreachable!("chunks of two"),
@@ -38,7 +38,7 @@ pub fn along_line(leaves: &[ClusterBounds]) -> Clustering {
         }
         live = next;
     }
-    clustering
+    Clustering::of_all(n, merges, clusters)
 }
 
 #[cfg(test)]
@@ -66,7 +66,7 @@ mod tests {
         assert_eq!(&c.merges[..3], &[[1, 4], [6, 2], [5, 0]]);
         // Leaf 3 (x = 6) waits a round; then the pairs of pairs, and the root.
         assert_eq!(&c.merges[3..], &[[7, 8], [9, 3], [10, 11]]);
-        let root = c.clusters.last().unwrap();
+        let root = c.merged.last().unwrap();
         assert_eq!(root.intensity, 7.0);
         assert_eq!(root.bbox.min.x, 0.0);
         assert_eq!(root.bbox.max.x, 6.0);

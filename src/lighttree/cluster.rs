@@ -6,24 +6,23 @@ use glam::{BVec4A, Vec4};
 use crate::math::{Aabb, Cone};
 
 /// What a tree builder makes: the merges, entry k making cluster `n + k` (n the number of
-/// leaves) from the two clusters it names, and the bounds of every cluster, the leaves first.
+/// leaves) from the two clusters it names, and each merge's cluster bounds.
 #[derive(Clone, Debug, Default)]
 pub struct Clustering {
     /// The two clusters each merge joins.
     pub merges: Vec<[u32; 2]>,
-    /// Bounds of the leaves, then of each merge's cluster.
-    pub clusters: Vec<ClusterBounds>,
+    /// The bounds of each merge's cluster (`merged[k]` of cluster `n + k`).
+    pub merged: Vec<ClusterBounds>,
 }
 
 impl Clustering {
-    /// No merges yet: the leaves alone, with room for every merge of a binary tree over them.
-    pub fn of_leaves(leaves: &[ClusterBounds]) -> Clustering {
-        let n = leaves.len();
-        let mut clusters = Vec::with_capacity((2 * n).saturating_sub(1));
-        clusters.extend_from_slice(leaves);
+    /// The clustering of a builder that kept every cluster's bounds in one array, the
+    /// `leaves` leaves first: the leaves' entries are dropped.
+    pub fn of_all(leaves: usize, merges: Vec<[u32; 2]>, mut all: Vec<ClusterBounds>) -> Clustering {
+        all.drain(..leaves.min(all.len()));
         Clustering {
-            merges: Vec::with_capacity(n.saturating_sub(1)),
-            clusters,
+            merges,
+            merged: all,
         }
     }
 }
@@ -47,14 +46,21 @@ pub struct ClusterBounds {
 impl ClusterBounds {
     /// The bounds of a cluster with these positions, normals and luminous intensity.
     pub fn new(bbox: Aabb, cone: Cone, intensity: f32) -> ClusterBounds {
-        let a = 1.0 - cone.half_angle.cos();
-        let (sin, cos) = (0.5 * cone.half_angle).sin_cos();
+        // A light's cone has no width: the same bits without the trigonometry, which the
+        // leaves of a million lights would otherwise pay for in a build.
+        let (angular, half) = if cone.half_angle == 0.0 {
+            (0.0, (1.0, 0.0))
+        } else {
+            let a = 1.0 - cone.half_angle.cos();
+            let (sin, cos) = (0.5 * cone.half_angle).sin_cos();
+            (a * a, (cos, sin))
+        };
         ClusterBounds {
             bbox,
             cone,
             intensity,
-            angular: a * a,
-            half: (cos, sin),
+            angular,
+            half,
         }
     }
 
@@ -165,32 +171,28 @@ impl SizeLanes {
     /// Holds `bounds` (not empty), then copies of its last entry up to `len` entries in all,
     /// so that a row may read past the clusters that exist.
     pub fn fill(&mut self, bounds: &[ClusterBounds], len: usize) {
-        let last = bounds.last().expect("bounds to fill from");
-        let all = bounds
-            .iter()
-            .chain(std::iter::repeat_n(last, len.saturating_sub(bounds.len())));
-        let columns = self
-            .lo
-            .iter_mut()
-            .chain(&mut self.hi)
-            .chain([&mut self.intensity])
-            .chain(&mut self.axis)
-            .chain([&mut self.half_angle, &mut self.half_cos, &mut self.half_sin]);
-        for c in columns {
+        // A column at a time: each a loop of known length, with no check per entry.
+        fn column(
+            c: &mut Vec<f32>,
+            all: (&[ClusterBounds], usize),
+            f: impl Fn(&ClusterBounds) -> f32,
+        ) {
+            let (bounds, pad) = all;
             c.clear();
-            c.reserve(len.max(bounds.len()));
+            c.extend(bounds.iter().map(&f));
+            let last = bounds.last().expect("bounds to fill from");
+            c.extend(std::iter::repeat_n(f(last), pad));
         }
-        for b in all {
-            for k in 0..3 {
-                self.lo[k].push(b.bbox.min[k]);
-                self.hi[k].push(b.bbox.max[k]);
-                self.axis[k].push(b.cone.axis[k]);
-            }
-            self.intensity.push(b.intensity);
-            self.half_angle.push(b.cone.half_angle);
-            self.half_cos.push(b.half.0);
-            self.half_sin.push(b.half.1);
+        let all = (bounds, len.saturating_sub(bounds.len()));
+        for k in 0..3 {
+            column(&mut self.lo[k], all, |b| b.bbox.min[k]);
+            column(&mut self.hi[k], all, |b| b.bbox.max[k]);
+            column(&mut self.axis[k], all, |b| b.cone.axis[k]);
         }
+        column(&mut self.intensity, all, |b| b.intensity);
+        column(&mut self.half_angle, all, |b| b.cone.half_angle);
+        column(&mut self.half_cos, all, |b| b.half.0);
+        column(&mut self.half_sin, all, |b| b.half.1);
     }
 
     /// `out[k]` = the union size of entry `i` with entry `i + 1 + k`, the bits of

@@ -52,7 +52,10 @@ impl<N: Clustered> Hierarchy<N> {
         } else {
             leaves.par_iter().map(Clustered::bounds).collect()
         };
-        let Clustering { merges, clusters } = match builder {
+        let Clustering {
+            merges,
+            merged: made_bounds,
+        } = match builder {
             Builder::LocallyOrdered(radius) => locally_ordered(&bounds, c2, radius),
             Builder::Greedy => agglomerate(&bounds, c2),
             Builder::AlongLine => along_line(&bounds),
@@ -76,7 +79,7 @@ impl<N: Clustered> Hierarchy<N> {
                 *bits = Representatives::choose(na.weight(), nb.weight(), sets, rng(cluster));
             };
             let (merged, chosen) = (&merges[round.clone()], &mut choices[round.clone()]);
-            let unions = &clusters[n + round.start..n + round.end];
+            let unions = &made_bounds[round.clone()];
             if round.len() < PARALLEL {
                 todo.iter_mut()
                     .zip(chosen.iter_mut())

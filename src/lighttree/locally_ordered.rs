@@ -17,9 +17,11 @@
 //! The result is a pure function of the lights: every nearest neighbour is a function of the
 //! round's order, and merges are made in order position, whatever the number of threads.
 
+use glam::{BVec4A, Vec4};
 use rayon::prelude::*;
 
 use super::cluster::{ClusterBounds, Clustering, LANES, SizeLanes};
+use super::hierarchy::PARALLEL;
 use crate::math::Aabb;
 
 /// Predecessors and successors along the curve among which a cluster looks for its nearest
@@ -56,73 +58,33 @@ const NORMAL_WEIGHT: f32 = 0.5;
 /// the c^2 of the size metric (0 to ignore cones).
 pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clustering {
     let n = leaves.len();
-    let Clustering {
-        mut merges,
-        mut clusters,
-    } = Clustering::of_leaves(leaves);
+    let mut merges = Vec::with_capacity(n.saturating_sub(1));
+    let mut merged = Vec::with_capacity(n.saturating_sub(1));
     if n < 2 {
-        return Clustering { merges, clusters };
+        return Clustering { merges, merged };
     }
     let radius = radius.max(1);
     // The live clusters' ids in curve order, and their bounds beside them, so that a window
     // reads contiguous memory.
     let mut live = curve_order(leaves, c2);
-    let mut bounds: Vec<ClusterBounds> = live.iter().map(|&i| leaves[i as usize]).collect();
+    let gather = |&i: &u32| leaves[i as usize];
+    // A gather from all over the leaves, a cache miss each: in parallel where it is long.
+    let mut bounds: Vec<ClusterBounds> = if n < PARALLEL {
+        live.iter().map(gather).collect()
+    } else {
+        live.par_iter().map(gather).collect()
+    };
     let mut nearest: Vec<u32> = Vec::new();
     let (mut next, mut next_bounds) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    let mut scratch = (SizeLanes::default(), Vec::new());
+    let mut scratch = Search::default();
     while live.len() > 1 {
         let len = live.len();
         let r = radius.min(len - 1);
-        nearest.clear();
-        nearest.resize(len, 0);
-        // Blocks of positions in parallel, each with the metric of its pairs in a buffer that
-        // stays in cache: sizes[(i - first) * stride + k - 1] is live[i] merged with
-        // live[i + k], for the block's positions and the r before them (their pairs reach
-        // into the block). Rows of at least LANES pairs are computed LANES at a time from the
-        // block's bounds in lanes (padded, so that a row may run past the last cluster; what
-        // it computes there is not read); shorter ones (the gather trees' radius 2) one pair
-        // at a time, where lanes would compute pairs that are not read.
-        let lanes_wide = r >= LANES;
-        let stride = if lanes_wide {
-            r.next_multiple_of(LANES)
-        } else {
-            r
-        };
-        let search = |(lanes, sizes): &mut (SizeLanes, Vec<f32>), (c, out): (usize, &mut [u32])| {
-            let start = c * BLOCK;
-            let end = start + out.len();
-            let first = start.saturating_sub(r);
-            sizes.clear();
-            sizes.resize((end - first) * stride, f32::INFINITY);
-            if lanes_wide {
-                lanes.fill(&bounds[first..len.min(end + r)], end - first + stride);
-                for (i, row) in sizes.chunks_exact_mut(stride).enumerate() {
-                    lanes.row(i, c2, row);
-                }
-            } else {
-                for (i, row) in (first..end).zip(sizes.chunks_exact_mut(stride)) {
-                    let a = &bounds[i];
-                    for (size, b) in row.iter_mut().zip(&bounds[i + 1..len.min(i + 1 + r)]) {
-                        *size = a.union_size(b, c2);
-                    }
-                }
-            }
-            // Each position's nearest neighbour: the smallest (size, position) among its
-            // window, so that the globally smallest pair is mutual. The key orders sizes
-            // as `f32::total_cmp` does, then positions.
-            let key = |size: f32, j: usize| (u64::from(total_order(size)) << 32) | j as u64;
-            for (i, best_j) in (start..end).zip(out.iter_mut()) {
-                let before =
-                    (1..=r.min(i)).map(|k| key(sizes[(i - k - first) * stride + k - 1], i - k));
-                let after = (1..=r.min(len - 1 - i))
-                    .map(|k| key(sizes[(i - first) * stride + k - 1], i + k));
-                let best = before
-                    .chain(after)
-                    .min()
-                    .expect("a window holds a neighbour");
-                *best_j = best as u32;
-            }
+        // Every entry is written below: what an earlier round left needs no clearing.
+        fit(&mut nearest, len, 0);
+        // Blocks of positions in parallel, each with its own working memory.
+        let search = |scratch: &mut Search, (c, out): (usize, &mut [u32])| {
+            scratch.block(&bounds, c2, r, c * BLOCK, out);
         };
         // A round of one block (every round of a pixel's gather tree) stays on this thread
         // with this build's buffers.
@@ -132,7 +94,7 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
             nearest
                 .par_chunks_mut(BLOCK)
                 .enumerate()
-                .for_each_init(|| (SizeLanes::default(), Vec::new()), search);
+                .for_each_init(Search::default, search);
         }
         // The round's merges in order position, made in parallel over chunks of positions:
         // a position keeps its cluster (no mutual neighbour) or, the first of a mutual pair,
@@ -157,18 +119,17 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
         let [kept, made] = counts
             .iter()
             .fold([0, 0], |[k, m], &[ck, cm]| [k + ck, m + cm]);
-        let first_cluster = clusters.len();
-        next.clear();
-        next.resize(kept, 0);
-        next_bounds.clear();
-        next_bounds.resize(kept, bounds[0]);
+        let first_merge_here = merged.len();
+        let first_cluster = n + first_merge_here;
+        fit(&mut next, kept, 0);
+        fit(&mut next_bounds, kept, bounds[0]);
         merges.resize(merges.len() + made, [0, 0]);
-        clusters.resize(first_cluster + made, bounds[0]);
+        merged.resize(first_merge_here + made, bounds[0]);
         // Each chunk's share of the four outputs, and the index of its first merge.
         let mut outputs = Vec::with_capacity(chunks);
         let (mut to_next, mut to_bounds) = (&mut next[..], &mut next_bounds[..]);
-        let mut to_merges = &mut merges[first_cluster - n..];
-        let mut to_clusters = &mut clusters[first_cluster..];
+        let mut to_merges = &mut merges[first_merge_here..];
+        let mut to_clusters = &mut merged[first_merge_here..];
         let mut first_merge = 0;
         for (c, &[k, m]) in counts.iter().enumerate() {
             let (a, rest) = std::mem::take(&mut to_next).split_at_mut(k);
@@ -212,15 +173,149 @@ pub fn locally_ordered(leaves: &[ClusterBounds], c2: f32, radius: usize) -> Clus
         std::mem::swap(&mut live, &mut next);
         std::mem::swap(&mut bounds, &mut next_bounds);
     }
-    Clustering { merges, clusters }
+    Clustering { merges, merged }
 }
 
-/// `x`'s bits as an unsigned number that orders as [`f32::total_cmp`] orders the floats.
-fn total_order(x: f32) -> u32 {
-    let bits = x.to_bits();
-    // Negative floats order backwards: flip their magnitude bits (as `total_cmp` does),
-    // then the sign bit, so that every negative float comes before every positive one.
-    (bits ^ ((((bits as i32) >> 31) as u32) >> 1)) ^ 0x8000_0000
+/// `v` at length `len`, entries past its old length set to `fill`: a buffer every entry of
+/// which is about to be written. After the first round a round's buffers are those of the
+/// round before, which was longer, so that they are only cut (a round's live clusters'
+/// bounds, filled afresh, were a sequential pass over 56 bytes a cluster).
+fn fit<T: Copy>(v: &mut Vec<T>, len: usize, fill: T) {
+    if v.len() >= len {
+        v.truncate(len);
+    } else {
+        v.resize(len, fill);
+    }
+}
+
+/// A block's working memory for the nearest-neighbour search of a round.
+#[derive(Default)]
+struct Search {
+    /// The bounds of the block's positions and of the `radius` on either side, in lanes.
+    lanes: SizeLanes,
+    /// One position's union sizes with its successors in the window (`row[k]` with the
+    /// successor k + 1 places on).
+    row: Vec<f32>,
+    /// For each position from the block's first row on: the smallest union size with a
+    /// predecessor seen so far (NaN before the first), and that predecessor's position,
+    /// its bits carried in an `f32` lane so that both update by one lane select.
+    before: Vec<f32>,
+    before_at: Vec<f32>,
+}
+
+impl Search {
+    /// The nearest neighbour of each position `start..start + out.len()` of `bounds` (the
+    /// round's live clusters in curve order, at least 2) among its `r` (at least 1, less
+    /// than `bounds.len()`) predecessors and successors: the smallest (size, position), so
+    /// that the globally smallest pair is mutual. Rows are evaluated once each, from the
+    /// block's first position less `r` on: a row's smallest entry is its position's
+    /// nearest successor, and each entry is offered to the successor it pairs with as a
+    /// predecessor, in row order, so that a tie keeps the earlier one. Rows of at least
+    /// [`LANES`] pairs are computed and offered [`LANES`] at a time (the lanes padded, so
+    /// that a row may run past the last cluster: what it computes there reaches no
+    /// position of the block); shorter ones (the gather trees' radius 2) one pair at a time.
+    fn block(
+        &mut self,
+        bounds: &[ClusterBounds],
+        c2: f32,
+        r: usize,
+        start: usize,
+        out: &mut [u32],
+    ) {
+        let len = bounds.len();
+        let end = start + out.len();
+        let first = start.saturating_sub(r);
+        let rows = end - first;
+        let lanes_wide = r >= LANES;
+        let stride = if lanes_wide {
+            r.next_multiple_of(LANES)
+        } else {
+            r
+        };
+        if lanes_wide {
+            self.lanes
+                .fill(&bounds[first..len.min(end + r)], rows + stride);
+        }
+        self.row.clear();
+        self.row.resize(stride, f32::INFINITY);
+        self.before.clear();
+        self.before.resize(rows + stride, f32::NAN);
+        self.before_at.clear();
+        self.before_at.resize(rows + stride, 0.0);
+        // The lanes of a row's last chunk that lie in the window (all of them unless the
+        // radius is not a multiple of LANES).
+        let last_chunk = stride / LANES;
+        let in_window = BVec4A::from_array(std::array::from_fn(|l| stride + l < r + LANES));
+        for (li, i) in (first..end).enumerate() {
+            // Successors that exist in the window.
+            let after = r.min(len - 1 - i);
+            if lanes_wide {
+                self.lanes.row(li, c2, &mut self.row);
+                for (q, chunk) in self.row.chunks_exact_mut(LANES).enumerate() {
+                    let x = comparable(Vec4::from_slice(chunk));
+                    x.write_to_slice(chunk);
+                    let at = li + 1 + q * LANES;
+                    let b = Vec4::from_slice(&self.before[at..at + LANES]);
+                    let mut offer = !b.cmple(x);
+                    if q + 1 == last_chunk {
+                        offer &= in_window;
+                    }
+                    Vec4::select(offer, x, b).write_to_slice(&mut self.before[at..at + LANES]);
+                    let from = Vec4::from_slice(&self.before_at[at..at + LANES]);
+                    let me = Vec4::splat(f32::from_bits(i as u32));
+                    Vec4::select(offer, me, from)
+                        .write_to_slice(&mut self.before_at[at..at + LANES]);
+                }
+            } else {
+                let a = &bounds[i];
+                for (k, b) in bounds[i + 1..i + 1 + after].iter().enumerate() {
+                    let x = comparable_one(a.union_size(b, c2));
+                    self.row[k] = x;
+                    let at = li + 1 + k;
+                    // NaN (no predecessor yet) takes any size.
+                    if self.before[at].is_nan() || x < self.before[at] {
+                        self.before[at] = x;
+                        self.before_at[at] = f32::from_bits(i as u32);
+                    }
+                }
+            }
+            if i < start {
+                continue;
+            }
+            // The nearest successor: the first of the row's smallest.
+            let row = &self.row[..after];
+            let smallest = if after == stride && lanes_wide {
+                row.chunks_exact(LANES)
+                    .map(Vec4::from_slice)
+                    .fold(Vec4::INFINITY, Vec4::min)
+                    .min_element()
+            } else {
+                row.iter().copied().fold(f32::INFINITY, f32::min)
+            };
+            let successor = row.iter().position(|&x| x == smallest);
+            let before = self.before[li];
+            // A predecessor comes before every successor: it wins a tie.
+            out[i - start] = match successor {
+                Some(k) if before.is_nan() || smallest < before => (i + 1 + k) as u32,
+                _ => self.before_at[li].to_bits(),
+            };
+        }
+    }
+}
+
+/// Union sizes as the search compares them: never negative, so -0 is made +0 (which
+/// compares equal, and `f32::total_cmp` orders after) and anything not at least 0 (a NaN
+/// from damaged bounds) +infinity, so that the lanes' comparisons order them as
+/// `f32::total_cmp` orders the sizes that occur.
+#[inline(always)]
+fn comparable(x: Vec4) -> Vec4 {
+    Vec4::select(x.cmpge(Vec4::ZERO), x + Vec4::ZERO, Vec4::INFINITY)
+}
+
+/// [`comparable`] of one size.
+#[inline(always)]
+fn comparable_one(x: f32) -> f32 {
+    if x >= 0.0 { x + 0.0 } else { f32::INFINITY }
 }
 
 /// The leaves' indices along a Morton curve through their box centres, normalised to the
@@ -336,7 +431,7 @@ mod tests {
             let leaves = lights(&raw, oriented);
             let c2 = if oriented { 3e4 } else { 0.0 };
             let n = leaves.len();
-            let Clustering { merges, clusters: made } = locally_ordered(&leaves, c2, radius);
+            let Clustering { merges, merged: made } = locally_ordered(&leaves, c2, radius);
             // n - 1 merges, each of two clusters that already exist and were not merged
             // before: a binary tree whose leaves are the lights, each once.
             proptest::prop_assert_eq!(merges.len(), n - 1);
@@ -350,7 +445,7 @@ mod tests {
             }
             proptest::prop_assert_eq!(used.iter().filter(|&&u| !u).count(), 1);
             let all = clusters(&leaves, &merges);
-            proptest::prop_assert_eq!(&all, &made);
+            proptest::prop_assert_eq!(&all[n..], &made[..]);
             for (k, &[a, b]) in merges.iter().enumerate() {
                 let (p, ca, cb) = (&all[n + k], &all[a as usize], &all[b as usize]);
                 // Intensity the exact sum (f32 addition of the two children).
@@ -365,6 +460,50 @@ mod tests {
                         "cone {:?} does not hold {:?}", p.cone, child.cone
                     );
                 }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+        /// The search gives each position the smallest (size, position) of its window, as
+        /// a plain search of every pair by `f32::total_cmp` does: lanes or not, any radius,
+        /// any block, ties (copies of one light, zero intensities) included.
+        #[test]
+        fn the_search_finds_each_windows_smallest_pair(
+            raw in proptest::collection::vec(
+                (0f32..100.0, 0f32..100.0, 0f32..100.0, 0f32..1.0, 0f32..1.0, 0f32..1.0),
+                2..300,
+            ),
+            oriented: bool,
+            radius in 1usize..24,
+            zeros in 0usize..4,
+            block in 1usize..200,
+        ) {
+            let mut leaves = lights(&raw, oriented);
+            for l in leaves.iter_mut().step_by(zeros + 2).take(zeros * 10) {
+                *l = ClusterBounds::new(l.bbox, l.cone, 0.0);
+            }
+            let c2 = if oriented { 3e4 } else { 0.0 };
+            let len = leaves.len();
+            let r = radius.min(len - 1);
+            let mut search = Search::default();
+            let mut start = 0;
+            while start < len {
+                let mut out = vec![0; block.min(len - start)];
+                search.block(&leaves, c2, r, start, &mut out);
+                for (i, &got) in (start..).zip(&out) {
+                    let window = i.saturating_sub(r)..len.min(i + r + 1);
+                    let want = window
+                        .filter(|&j| j != i)
+                        .min_by(|&a, &b| {
+                            let size = |j: usize| leaves[i].union_size(&leaves[j], c2);
+                            size(a).total_cmp(&size(b)).then(a.cmp(&b))
+                        })
+                        .expect("a window holds a neighbour");
+                    proptest::prop_assert_eq!(got as usize, want, "position {} of {}", i, len);
+                }
+                start += out.len();
             }
         }
     }
@@ -397,7 +536,8 @@ mod tests {
                 ClusterBounds::new(Aabb::point(Vec3::new(x, 0.0, 0.0)), Cone::of(Vec3::Z), 1.0)
             })
             .collect();
-        let Clustering { merges, clusters } = locally_ordered(&leaves, 0.0, 4);
+        let Clustering { merges, merged } = locally_ordered(&leaves, 0.0, 4);
+        let clusters = [&leaves[..], &merged[..]].concat();
         let root = merges.len() + leaves.len() - 1;
         let [a, b] = merges[merges.len() - 1];
         for child in [a, b] {

@@ -2,10 +2,11 @@
 //! the clusters in the order they were merged, the root last.
 
 use glam::Vec3;
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::cluster::ClusterBounds;
-use super::hierarchy::{Clustered, Hierarchy};
+use super::hierarchy::{Clustered, Hierarchy, PARALLEL};
 use super::locally_ordered::RADIUS;
 use super::representatives::Representatives;
 use crate::color::luminance;
@@ -396,33 +397,41 @@ impl LightTrees {
     }
 }
 
-/// Each light's leaf, by type in [`LightKind`] order.
+/// Each light's leaf, by type in [`LightKind`] order, each array with room for its tree's
+/// clusters, which follow the leaves in it ([`Hierarchy`]): growing it would copy the
+/// leaves into fresh memory (a million oriented lights: 64 MB copied, 192 MB faulted in
+/// instead of 128 MB).
 fn leaves(lights: &LightSet) -> [Vec<Node>; 3] {
-    let omni = lights
-        .omni
-        .iter()
-        .map(|l| leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z)))
-        .collect();
+    fn with_room(n: usize, leaf: impl Fn(usize) -> Node + Send + Sync) -> Vec<Node> {
+        let mut nodes = Vec::with_capacity((2 * n).saturating_sub(1));
+        if n < PARALLEL {
+            nodes.extend((0..n).map(leaf));
+        } else {
+            nodes.par_extend((0..n).into_par_iter().map(&leaf));
+        }
+        nodes
+    }
+    let omni = with_room(lights.omni.len(), |i| {
+        let l = &lights.omni[i];
+        leaf(l.intensity, Aabb::point(l.position), Cone::of(Vec3::Z))
+    });
     // A moving light's leaf holds it at every time of the shutter: its box spans both
     // ends of its (linear) path, and every bound over the box holds at any time.
     let path = |i: usize, p: Vec3| match lights.motion.get(i) {
         Some(&d) => Aabb::point(p).union(Aabb::point(p + d)),
         None => Aabb::point(p),
     };
-    let oriented = lights
-        .oriented
-        .iter()
-        .enumerate()
-        .map(|(i, l)| Node {
+    let oriented = with_room(lights.oriented.len(), |i| {
+        let l = &lights.oriented[i];
+        Node {
             clamp_distance_squared: l.clamp_distance_squared,
             ..leaf(l.intensity, path(i, l.position), Cone::of(l.normal))
-        })
-        .collect();
-    let directional = lights
-        .directional
-        .iter()
-        .map(|l| leaf(l.intensity, Aabb::point(l.direction), Cone::of(Vec3::Z)))
-        .collect();
+        }
+    });
+    let directional = with_room(lights.directional.len(), |i| {
+        let l = &lights.directional[i];
+        leaf(l.intensity, Aabb::point(l.direction), Cone::of(Vec3::Z))
+    });
     [omni, oriented, directional]
 }
 
