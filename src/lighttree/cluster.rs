@@ -165,6 +165,9 @@ pub struct SizeLanes {
     half_angle: Vec<f32>,
     half_cos: Vec<f32>,
     half_sin: Vec<f32>,
+    /// Whether every entry has the same axis (lights on one flat surface, and the first
+    /// rounds over them): no pair then needs the angle between two axes.
+    same_axis: bool,
 }
 
 impl SizeLanes {
@@ -193,6 +196,8 @@ impl SizeLanes {
         column(&mut self.half_angle, all, |b| b.cone.half_angle);
         column(&mut self.half_cos, all, |b| b.half.0);
         column(&mut self.half_sin, all, |b| b.half.1);
+        let axis = bounds[0].cone.axis;
+        self.same_axis = bounds.iter().all(|b| b.cone.axis == axis);
     }
 
     /// `out[k]` = the union size of entry `i` with entry `i + 1 + k`, the bits of
@@ -221,18 +226,10 @@ impl SizeLanes {
             row(&self.half_cos),
             row(&self.half_sin),
         ];
-        for (k, out) in out.chunks_exact_mut(LANES).enumerate() {
-            let at = |c: usize| Vec4::from_slice(&columns[c][k * LANES..(k + 1) * LANES]);
-            let b = Entries {
-                lo: [at(0), at(1), at(2)],
-                hi: [at(3), at(4), at(5)],
-                intensity: at(6),
-                axis: [at(7), at(8), at(9)],
-                half_angle: at(10),
-                half_cos: at(11),
-                half_sin: at(12),
-            };
-            sizes(&a, &b, c2).write_to_slice(out);
+        if self.same_axis {
+            sizes_into::<true>(&a, &columns, c2, out);
+        } else {
+            sizes_into::<false>(&a, &columns, c2, out);
         }
     }
 
@@ -251,6 +248,29 @@ impl SizeLanes {
     }
 }
 
+/// [`SizeLanes::row`] from the row's columns.
+#[inline(always)]
+fn sizes_into<const SAME_AXIS: bool>(
+    a: &Entries,
+    columns: &[&[f32]; 13],
+    c2: f32,
+    out: &mut [f32],
+) {
+    for (k, out) in out.chunks_exact_mut(LANES).enumerate() {
+        let at = |c: usize| Vec4::from_slice(&columns[c][k * LANES..(k + 1) * LANES]);
+        let b = Entries {
+            lo: [at(0), at(1), at(2)],
+            hi: [at(3), at(4), at(5)],
+            intensity: at(6),
+            axis: [at(7), at(8), at(9)],
+            half_angle: at(10),
+            half_cos: at(11),
+            half_sin: at(12),
+        };
+        sizes::<SAME_AXIS>(a, &b, c2).write_to_slice(out);
+    }
+}
+
 /// [`LANES`] clusters' bounds (or one cluster's in every lane), a column per coordinate.
 #[derive(Clone, Copy)]
 struct Entries {
@@ -266,13 +286,15 @@ struct Entries {
 /// The union sizes of the clusters of `a` with those of `b`, lane by lane:
 /// [`ClusterBounds::union_size`] and [`ClusterBounds::union_cos`] with every branch a lane
 /// select, each operation in their order (so the same bits).
+/// `SAME_AXIS`: every axis of `a` and `b` is known to be the same, so that the test of
+/// [`union_cos`] is left out (its answer known).
 #[inline(always)]
-fn sizes(a: &Entries, b: &Entries, c2: f32) -> Vec4 {
+fn sizes<const SAME_AXIS: bool>(a: &Entries, b: &Entries, c2: f32) -> Vec4 {
     let extent = |k: usize| (a.hi[k].max(b.hi[k]) - a.lo[k].min(b.lo[k])).max(Vec4::ZERO);
     let (ex, ey, ez) = (extent(0), extent(1), extent(2));
     let diagonal = ex * ex + ey * ey + ez * ez;
     let angular = if c2 > 0.0 {
-        let u = Vec4::ONE - union_cos(a, b);
+        let u = Vec4::ONE - union_cos::<SAME_AXIS>(a, b);
         Vec4::splat(c2) * u * u
     } else {
         Vec4::ZERO
@@ -282,12 +304,15 @@ fn sizes(a: &Entries, b: &Entries, c2: f32) -> Vec4 {
 
 /// [`ClusterBounds::union_cos`] of the clusters of `a` with those of `b`, lane by lane.
 #[inline(always)]
-fn union_cos(a: &Entries, b: &Entries) -> Vec4 {
+fn union_cos<const SAME_AXIS: bool>(a: &Entries, b: &Entries) -> Vec4 {
     let (c1, s1, c2, s2) = (a.half_cos, a.half_sin, b.half_cos, b.half_sin);
     // The wider cone's sine of half its angle (the first on a tie), and its cos beta.
     let first_wider = a.half_angle.cmpge(b.half_angle);
     let sa = Vec4::select(first_wider, s1, s2);
     let wider = Vec4::ONE - Vec4::splat(2.0) * sa * sa;
+    if SAME_AXIS {
+        return wider;
+    }
     let ([ax, ay, az], [bx, by, bz]) = (a.axis, b.axis);
     let same_axis: BVec4A = ax.cmpeq(bx) & ay.cmpeq(by) & az.cmpeq(bz);
     if same_axis.all() {
@@ -392,17 +417,35 @@ mod tests {
                 0.1 + f(),
             ));
         }
+        // The same clusters with one axis for all, as a block of lights on one flat
+        // surface has (whose rows take the path that knows it).
+        let flat: Vec<ClusterBounds> = bounds
+            .iter()
+            .map(|b| {
+                ClusterBounds::new(
+                    b.bbox,
+                    Cone {
+                        axis: Vec3::Y,
+                        ..b.cone
+                    },
+                    b.intensity,
+                )
+            })
+            .collect();
         let row = 16;
         let mut lanes = SizeLanes::default();
-        lanes.fill(&bounds, bounds.len() + row);
         let mut out = vec![0.0; row];
-        for c2 in [0.0, 300.0] {
-            for i in 0..bounds.len() {
-                lanes.row(i, c2, &mut out);
-                for (k, &size) in out.iter().enumerate() {
-                    if let Some(b) = bounds.get(i + 1 + k) {
-                        let exact = bounds[i].union_size(b, c2);
-                        assert_eq!(size.to_bits(), exact.to_bits(), "{i} + {}: {c2}", k + 1);
+        for (bounds, same_axis) in [(&bounds, false), (&flat, true)] {
+            lanes.fill(bounds, bounds.len() + row);
+            assert_eq!(lanes.same_axis, same_axis);
+            for c2 in [0.0, 300.0] {
+                for i in 0..bounds.len() {
+                    lanes.row(i, c2, &mut out);
+                    for (k, &size) in out.iter().enumerate() {
+                        if let Some(b) = bounds.get(i + 1 + k) {
+                            let exact = bounds[i].union_size(b, c2);
+                            assert_eq!(size.to_bits(), exact.to_bits(), "{i} + {}: {c2}", k + 1);
+                        }
                     }
                 }
             }
