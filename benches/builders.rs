@@ -1,4 +1,5 @@
-//! The tree builders against each other (issue 10): for each scene, Embree's BVH build time
+//! The tree builders against each other (issue 10): for each scene, Embree's BVH build time (as
+//! the render builds it, and of its triangles as triangles, which the build targets name)
 //! and, for each builder, the light trees' build time, then lightcuts at threshold 0.02 on
 //! seeded pixels of the 640 x 480 frame: average cut, the share of shading points whose cut
 //! stopped at `max_cut`, shadow rays per eye ray, and the relative RMSE against brute force on
@@ -28,6 +29,7 @@
 mod common;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{Vec2, Vec3};
@@ -35,7 +37,7 @@ use lightcuts::color::luminance;
 use lightcuts::cuts::{
     CutObserver, CutSettings, Fate, Known, Made, PackedTrees, select_cut, select_cut_observed,
 };
-use lightcuts::embree::Tracing;
+use lightcuts::embree::{self, Tracing};
 use lightcuts::image::{PixelSamples, compare, read_sparse, write_sparse};
 use lightcuts::lights::{LightKind, LightSet, OrientedLight, Source};
 use lightcuts::lighttree::{Builder, LightTrees, RADIUS};
@@ -490,9 +492,9 @@ fn main() {
     let args = args();
     let dir = common::Dir::new();
     println!(
-        "| scene | lights | builder | BVH build (s) | tree build (s) | tree / BVH | avg cut | at max_cut | shadow rays per eye ray | relative RMSE |"
+        "| scene | lights | builder | BVH build (s) | BVH of the triangles as triangles (s) | tree build (s) | tree / BVH | avg cut | at max_cut | shadow rays per eye ray | relative RMSE |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for name in &args.scenes {
         let (prepared, pixels) = prepare(name, &dir, args.pixels);
         if args.composition {
@@ -513,6 +515,18 @@ fn main() {
             continue;
         }
         let bvh = prepared.bvh_seconds;
+        // The BVH of the scene's triangles as triangles, which the build targets were set
+        // against (the render gives Embree pairs of them as quads).
+        let bvh_triangles = {
+            let start = Instant::now();
+            let device = Arc::new(embree::Device::new(0).expect("an Embree device"));
+            let g = &prepared.scene.geometry;
+            let scene = embree::Scene::unpaired(device, &g.positions, &g.triangles, &g.motion)
+                .expect("the triangles' BVH");
+            let seconds = start.elapsed().as_secs_f64();
+            drop(scene);
+            seconds
+        };
         let cached = args
             .cache
             .as_ref()
@@ -572,7 +586,7 @@ fn main() {
                 format!("{mean:.2}%")
             };
             println!(
-                "| {name} | {} | {label} | {bvh:.3} | {seconds:.3} | {:.2} | {cut:.1} | {:.1}% | {rays:.1} | {error} |",
+                "| {name} | {} | {label} | {bvh:.3} | {bvh_triangles:.3} | {seconds:.3} | {:.2} | {cut:.1} | {:.1}% | {rays:.1} | {error} |",
                 prepared.lights.len(),
                 seconds / bvh,
                 100.0 * at_max,

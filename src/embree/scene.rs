@@ -76,6 +76,18 @@ impl Scene {
         Scene::build(device, positions, triangles, motion, pair)
     }
 
+    /// [`Scene::new`] with every triangle given to Embree as a triangle, whatever the
+    /// scene's size: the BVH that the light trees' build targets were set against (issue
+    /// 10), built beside the paired one by `cargo bench --bench builders`.
+    pub fn unpaired(
+        device: Arc<Device>,
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        motion: &[Vec3],
+    ) -> Result<Scene> {
+        Scene::build(device, positions, triangles, motion, false)
+    }
+
     /// [`Scene::new`], with triangles paired into quads where they can be if `pair`.
     fn build(
         device: Arc<Device>,
