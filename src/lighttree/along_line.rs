@@ -13,9 +13,9 @@ use super::cluster::{ClusterBounds, Clustering};
 pub fn along_line(leaves: &[ClusterBounds]) -> Clustering {
     let n = leaves.len();
     let mut merges = Vec::with_capacity(n.saturating_sub(1));
-    let mut clusters = leaves.to_vec();
+    let mut merged: Vec<ClusterBounds> = Vec::with_capacity(n.saturating_sub(1));
     if n < 2 {
-        return Clustering::of_all(n, merges, clusters);
+        return Clustering { merges, merged };
     }
     let bbox = leaves.iter().fold(leaves[0].bbox, |b, l| b.union(l.bbox));
     let axis = (bbox.max - bbox.min).max_position();
@@ -27,10 +27,16 @@ pub fn along_line(leaves: &[ClusterBounds]) -> Clustering {
         for pair in live.chunks(2) {
             match *pair {
                 [a, b] => {
-                    let union = clusters[a as usize].union(&clusters[b as usize]);
-                    next.push(clusters.len() as u32);
+                    // Cluster c is leaf c below n, else merge c - n.
+                    let get = |c: u32| {
+                        leaves
+                            .get(c as usize)
+                            .unwrap_or_else(|| &merged[c as usize - n])
+                    };
+                    let union = get(a).union(get(b));
+                    next.push((n + merged.len()) as u32);
                     merges.push([a, b]);
-                    clusters.push(union);
+                    merged.push(union);
                 }
                 [a] => next.push(a),
                 _ => unreachable!("chunks of two"),
@@ -38,7 +44,7 @@ pub fn along_line(leaves: &[ClusterBounds]) -> Clustering {
         }
         live = next;
     }
-    Clustering::of_all(n, merges, clusters)
+    Clustering { merges, merged }
 }
 
 #[cfg(test)]
