@@ -159,6 +159,78 @@ impl Scratch {
         self.rays.value(c.ray, c.estimate)
     }
 
+    /// Makes the cluster of `node` (tree `t`, its packed record `n` and bound `bound`),
+    /// refining the cluster in slot `parent` ([`NO_PARENT`] for a root), with the
+    /// representative of its parent when it keeps it (`shared`), else the representative of
+    /// set `set` that `term` evaluates, asking `observer` what is known of it; adds its
+    /// estimate to `total`. Inlined: it runs twice per refinement, and a call passes a
+    /// dozen arguments.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn visit<O: CutObserver>(
+        &mut self,
+        trees: &PackedTrees,
+        observer: &mut O,
+        term: &mut impl FnMut(LightKind, u32) -> Option<Term>,
+        set: usize,
+        (t, node, n): (usize, u32, &PackedNode),
+        bound: f32,
+        shared: Option<(Vec3, f32, u32)>,
+        parent: u32,
+        total: &mut Vec3,
+    ) {
+        let s = self;
+        let tree = trees.by_kind[t]
+            .as_ref()
+            .expect("clusters come from existing trees");
+        let slot = s.clusters.len() as u32;
+        let known = observer.known(slot, (parent != NO_PARENT).then_some(parent), t, node);
+        let (rep_mg, rep_clamped, ray) = match shared {
+            _ if known == Known::Blocked => (Vec3::ZERO, 0.0, NO_RAY),
+            // Known visible, its parent's ray not yet traced: that ray is left to no one,
+            // and not traced.
+            Some((mg, clamped, ray)) if known == Known::Visible && s.rays.pending(ray) => {
+                (mg, clamped, KNOWN_VISIBLE)
+            }
+            Some(shared) => {
+                s.rays.hand_over(shared.2, slot);
+                shared
+            }
+            None => match term(tree.kind(), tree.tree.representative(node, set)) {
+                // What the point itself knows outweighs what its neighbours say.
+                Some((mg, clamped, None)) => (mg, clamped, KNOWN_BLOCKED),
+                Some((mg, clamped, Some(r))) => match known {
+                    Known::Visible => (mg, clamped, KNOWN_VISIBLE),
+                    _ => (mg, clamped, s.rays.push(r, slot)),
+                },
+                None => (Vec3::ZERO, 0.0, NO_RAY),
+            },
+        };
+        let c = Cluster {
+            rep_mg,
+            estimate: rep_mg * Vec3::from(n.intensity),
+            rep_clamped,
+            clamped: if rep_clamped == 0.0 {
+                0.0
+            } else {
+                rep_clamped * luminance(n.intensity.into())
+            },
+            ray,
+            tree: t as u8,
+            node,
+            children: n.children,
+            pair: n.pair,
+            parent,
+        };
+        *total += s.value(&c);
+        s.clusters.push(c);
+        if bound > 0.0 && known != Known::Blocked {
+            s.heap.push(heap_key(bound, slot));
+        } else {
+            s.settled.push(slot);
+        }
+    }
+
     /// The sum of the cut's estimates (settled, then the heap in its array order: the same
     /// order for the same refinements, so the same bits), summed afresh.
     fn total(&self) -> Vec3 {
@@ -228,67 +300,6 @@ pub fn select_cut_observed<O: CutObserver>(
         s.rays.clear();
         s.outside.clear();
         let mut total = Vec3::ZERO;
-        // Makes the cluster of `node` (tree `t`, its packed record `n` and bound `bound`),
-        // refining the cluster in slot `parent` ([`NO_PARENT`] for a root), with the
-        // representative of its parent when it keeps it, and adds its estimate to `total`.
-        let mut visit = |s: &mut Scratch,
-                         t: usize,
-                         node: u32,
-                         n: &PackedNode,
-                         bound: f32,
-                         shared: Option<(Vec3, f32, u32)>,
-                         parent: u32,
-                         total: &mut Vec3| {
-            let tree = trees.by_kind[t]
-                .as_ref()
-                .expect("clusters come from existing trees");
-            let slot = s.clusters.len() as u32;
-            let known = observer.known(slot, (parent != NO_PARENT).then_some(parent), t, node);
-            let (rep_mg, rep_clamped, ray) = match shared {
-                _ if known == Known::Blocked => (Vec3::ZERO, 0.0, NO_RAY),
-                // Known visible, its parent's ray not yet traced: that ray is left to no
-                // one, and not traced.
-                Some((mg, clamped, ray)) if known == Known::Visible && s.rays.pending(ray) => {
-                    (mg, clamped, KNOWN_VISIBLE)
-                }
-                Some(shared) => {
-                    s.rays.hand_over(shared.2, slot);
-                    shared
-                }
-                None => match term(tree.kind(), tree.tree.representative(node, set)) {
-                    // What the point itself knows outweighs what its neighbours say.
-                    Some((mg, clamped, None)) => (mg, clamped, KNOWN_BLOCKED),
-                    Some((mg, clamped, Some(r))) => match known {
-                        Known::Visible => (mg, clamped, KNOWN_VISIBLE),
-                        _ => (mg, clamped, s.rays.push(r, slot)),
-                    },
-                    None => (Vec3::ZERO, 0.0, NO_RAY),
-                },
-            };
-            let c = Cluster {
-                rep_mg,
-                estimate: rep_mg * Vec3::from(n.intensity),
-                rep_clamped,
-                clamped: if rep_clamped == 0.0 {
-                    0.0
-                } else {
-                    rep_clamped * luminance(n.intensity.into())
-                },
-                ray,
-                tree: t as u8,
-                node,
-                children: n.children,
-                pair: n.pair,
-                parent,
-            };
-            *total += s.value(&c);
-            s.clusters.push(c);
-            if bound > 0.0 && known != Known::Blocked {
-                s.heap.push(heap_key(bound, slot));
-            } else {
-                s.settled.push(slot);
-            }
-        };
         // Notes the node of bound zero (tree `t`, its packed record `n`) that `parent`
         // ([`NO_PARENT`] for a root) would have made, if it is zero for passing through
         // no portal: all its lights are known blocked, which a record must say.
@@ -324,11 +335,12 @@ pub fn select_cut_observed<O: CutObserver>(
             if let Some(tree) = tree {
                 let b = receiver.bound(tree.kind(), &tree.root);
                 match settle(&tree.root, b, &mut stats) {
-                    Some(bound) => visit(
-                        s,
-                        t,
-                        tree.root_id,
-                        &tree.root,
+                    Some(bound) => s.visit(
+                        trees,
+                        observer,
+                        &mut term,
+                        set,
+                        (t, tree.root_id, &tree.root),
                         bound,
                         None,
                         NO_PARENT,
@@ -374,7 +386,17 @@ pub fn select_cut_observed<O: CutObserver>(
                     };
                     let shares = tree.tree.representative(child, set) == parent_light;
                     let shared = shares.then_some((parent.rep_mg, parent.rep_clamped, parent.ray));
-                    visit(s, t, child, n, bound, shared, heap_slot(top), &mut total);
+                    s.visit(
+                        trees,
+                        observer,
+                        &mut term,
+                        set,
+                        (t, child, n),
+                        bound,
+                        shared,
+                        heap_slot(top),
+                        &mut total,
+                    );
                 }
             }
             // The estimates the blocked rays decide were counted as visible: take them out.

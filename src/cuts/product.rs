@@ -228,6 +228,104 @@ fn receiver<'a>(tree: &GatherTree<'a>, node: u32) -> Receiver<'a> {
     }
 }
 
+/// What a product cut makes its pairs from: the pixel's gather trees, the light trees, each
+/// gather tree's first node in the cut's views of gather clusters (`offsets`) and its
+/// portals' cones, and the representatives' sets and M * G.
+struct Maker<'m, 'g, 'l, S, T> {
+    gather: &'m GatherForest<'g>,
+    lights: &'m PackedTrees<'l>,
+    offsets: &'m [usize],
+    cones: &'m [Option<PortalCones>],
+    set_of: &'m S,
+    term: &'m mut T,
+}
+
+impl<'g, S, T> Maker<'_, 'g, '_, S, T>
+where
+    S: Fn(u32) -> usize,
+    T: FnMut(u32, LightKind, u32) -> Option<Term>,
+{
+    /// Makes the pair (gather node g of tree gt, light node l of tree lt at its packed
+    /// record `light_at`), with the parent's representative pair when it keeps it, and adds
+    /// its estimate to `total`; nothing if it cannot contribute. Inlined: it runs twice per
+    /// refinement, and a call passes a dozen arguments.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn visit(
+        &mut self,
+        s: &mut Scratch,
+        receivers: &mut [Option<GatherReceiver<'g>>],
+        gt: u32,
+        g: u32,
+        lt: u8,
+        (l, light_at): (u32, u32),
+        shared: Option<((u32, u32), Vec3, f32, u32)>,
+        stats: &mut CutStats,
+        total: &mut Vec3,
+    ) {
+        stats.nodes_visited += 1;
+        let gtree = &self.gather.trees[gt as usize];
+        let packed = self.lights.by_kind[lt as usize]
+            .as_ref()
+            .expect("pairs come from existing trees");
+        let ltree = packed.tree;
+        let gn = &gtree.nodes[g as usize];
+        let ln = &*at_times(ltree, l, record(packed, light_at), gn.time);
+        let exact = gn.children.is_none() && ln.is_leaf();
+        let blocked = || {
+            ltree.kind == LightKind::Directional
+                && self.cones[gt as usize]
+                    .as_ref()
+                    .is_some_and(|c| !c.may_pass(-ln.centre, ln.half))
+        };
+        let bound = if exact {
+            0.0
+        } else if blocked() {
+            return;
+        } else {
+            let r = receivers[self.offsets[gt as usize] + g as usize]
+                .get_or_insert_with(|| GatherReceiver::new(&receiver(gtree, g)));
+            gn.strength * r.bound(ltree.kind, ln)
+        };
+        if !exact && bound == 0.0 {
+            return;
+        }
+        stats.size += 1;
+        let slot = s.pairs.len() as u32;
+        let rep = representative_pair(gtree, g, ltree, l, self.set_of);
+        let (rep_mg, rep_clamped, ray) = match shared {
+            Some((parent, mg, clamped, ray)) if parent == rep => {
+                s.rays.hand_over(ray, slot);
+                (mg, clamped, ray)
+            }
+            _ => match (self.term)(rep.0, ltree.kind, rep.1) {
+                Some((mg, clamped, Some(r))) => (mg, clamped, s.rays.push(r, slot)),
+                // Known blocked (no portal admits its ray) or M * G exactly zero.
+                Some((_, _, None)) | None => (Vec3::ZERO, 0.0, NO_RAY),
+            },
+        };
+        let p = Pair {
+            rep_mg,
+            estimate: rep_mg * Vec3::from(ln.intensity) * gn.strength,
+            rep_clamped,
+            ray,
+            rep,
+            gather_tree: gt,
+            gather: g,
+            light_tree: lt,
+            light: l,
+            light_at,
+        };
+        *total += s.rays.value(p.ray, p.estimate);
+        s.pairs.push(p);
+        if bound > 0.0 {
+            s.heap.push(heap_key(bound, slot));
+        } else {
+            s.settled.push(slot);
+        }
+    }
+}
+
 /// Selects a cut through the product of the pixel's gather trees `gather` and the light
 /// trees `lights` (packed over the whole shutter) and returns its estimate of the pixel's
 /// reflected radiance (strengths included). Refinement stops when every pair's bound is at most `settings.threshold` times
@@ -278,6 +376,14 @@ pub fn select_product_cut<'g>(
         .iter()
         .map(|t| PortalCones::around(portals, t.nodes[t.root() as usize].bbox))
         .collect();
+    let mut maker = Maker {
+        gather,
+        lights,
+        offsets: &offsets,
+        cones: &cones,
+        set_of: &set_of,
+        term: &mut term,
+    };
     let mut stats = CutStats::default();
     SCRATCH.with_borrow_mut(|s| {
         s.heap.clear();
@@ -285,83 +391,13 @@ pub fn select_product_cut<'g>(
         s.settled.clear();
         s.rays.clear();
         let mut total = Vec3::ZERO;
-        // Makes the pair (gather node g of tree gt, light node l of tree lt at its packed
-        // record `light_at`), with the parent's representative pair when it keeps it, and
-        // adds its estimate to `total`; nothing if it cannot contribute.
-        let mut visit = |s: &mut Scratch,
-                         receivers: &mut [Option<GatherReceiver<'g>>],
-                         gt: u32,
-                         g: u32,
-                         lt: u8,
-                         (l, light_at): (u32, u32),
-                         shared: Option<((u32, u32), Vec3, f32, u32)>,
-                         stats: &mut CutStats,
-                         total: &mut Vec3| {
-            stats.nodes_visited += 1;
-            let (gtree, packed) = (&gather.trees[gt as usize], light_tree(lt));
-            let ltree = packed.tree;
-            let gn = &gtree.nodes[g as usize];
-            let ln = &*at_times(ltree, l, record(packed, light_at), gn.time);
-            let exact = gn.children.is_none() && ln.is_leaf();
-            let blocked = || {
-                ltree.kind == LightKind::Directional
-                    && cones[gt as usize]
-                        .as_ref()
-                        .is_some_and(|c| !c.may_pass(-ln.centre, ln.half))
-            };
-            let bound = if exact {
-                0.0
-            } else if blocked() {
-                return;
-            } else {
-                let r = receivers[offsets[gt as usize] + g as usize]
-                    .get_or_insert_with(|| GatherReceiver::new(&receiver(gtree, g)));
-                gn.strength * r.bound(ltree.kind, ln)
-            };
-            if !exact && bound == 0.0 {
-                return;
-            }
-            stats.size += 1;
-            let slot = s.pairs.len() as u32;
-            let rep = representative_pair(gtree, g, ltree, l, &set_of);
-            let (rep_mg, rep_clamped, ray) = match shared {
-                Some((parent, mg, clamped, ray)) if parent == rep => {
-                    s.rays.hand_over(ray, slot);
-                    (mg, clamped, ray)
-                }
-                _ => match term(rep.0, ltree.kind, rep.1) {
-                    Some((mg, clamped, Some(r))) => (mg, clamped, s.rays.push(r, slot)),
-                    // Known blocked (no portal admits its ray) or M * G exactly zero.
-                    Some((_, _, None)) | None => (Vec3::ZERO, 0.0, NO_RAY),
-                },
-            };
-            let p = Pair {
-                rep_mg,
-                estimate: rep_mg * Vec3::from(ln.intensity) * gn.strength,
-                rep_clamped,
-                ray,
-                rep,
-                gather_tree: gt,
-                gather: g,
-                light_tree: lt,
-                light: l,
-                light_at,
-            };
-            *total += s.rays.value(p.ray, p.estimate);
-            s.pairs.push(p);
-            if bound > 0.0 {
-                s.heap.push(heap_key(bound, slot));
-            } else {
-                s.settled.push(slot);
-            }
-        };
         for (gt, gtree) in gather.trees.iter().enumerate() {
             for lt in 0..3u8 {
                 let Some(packed) = &lights.by_kind[lt as usize] else {
                     continue;
                 };
                 let (g, l) = (gtree.root(), (packed.root_id, ROOT));
-                visit(
+                maker.visit(
                     s,
                     &mut receivers,
                     gt as u32,
@@ -424,7 +460,7 @@ pub fn select_product_cut<'g>(
                     };
                 let (gt, lt) = (parent.gather_tree, parent.light_tree);
                 for (g, l) in children {
-                    visit(
+                    maker.visit(
                         s,
                         &mut receivers,
                         gt,

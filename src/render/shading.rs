@@ -160,6 +160,7 @@ impl<'a> ShadingPoint<'a> {
     }
 
     /// M * G of light `index` of `kind` in `lights`.
+    #[inline]
     pub fn term(&self, lights: &LightSet, kind: LightKind, index: u32) -> Option<LightTerm> {
         let i = index as usize;
         match kind {
@@ -174,6 +175,9 @@ impl<'a> ShadingPoint<'a> {
     /// the portals (known blocked: a reconstruction cut's samples must say so, not abstain).
     /// The ray is tested against the portals' `cones` from this point where the cut has them
     /// ([`PointReceiver::portal_cones`]), the same verdict for a dot product per portal.
+    /// Inlined, as [`term`](Self::term) is: a cut calls it once per refinement, and each
+    /// call level copies the term with its shadow ray.
+    #[inline]
     pub fn cut_term(
         &self,
         lights: &LightSet,
