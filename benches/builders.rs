@@ -313,10 +313,7 @@ fn point_anatomy(
         if matches!(m.fate, Fate::Refined | Fate::Outside) {
             continue;
         }
-        let tree = packed.by_kind[m.tree as usize]
-            .as_ref()
-            .expect("a cut's clusters come from its trees")
-            .tree;
+        let tree = packed.tree(m.tree as usize).tree;
         let t = m.tree as usize;
         // Each light of the cluster: its unshadowed contribution, whether its ray passes
         // through a portal (it has one), and whether it is visible.

@@ -179,21 +179,18 @@ impl Scratch {
         parent: u32,
         total: &mut Vec3,
     ) {
-        let s = self;
-        let tree = trees.by_kind[t]
-            .as_ref()
-            .expect("clusters come from existing trees");
-        let slot = s.clusters.len() as u32;
+        let tree = trees.tree(t);
+        let slot = self.clusters.len() as u32;
         let known = observer.known(slot, (parent != NO_PARENT).then_some(parent), t, node);
         let (rep_mg, rep_clamped, ray) = match shared {
             _ if known == Known::Blocked => (Vec3::ZERO, 0.0, NO_RAY),
             // Known visible, its parent's ray not yet traced: that ray is left to no one,
             // and not traced.
-            Some((mg, clamped, ray)) if known == Known::Visible && s.rays.pending(ray) => {
+            Some((mg, clamped, ray)) if known == Known::Visible && self.rays.pending(ray) => {
                 (mg, clamped, KNOWN_VISIBLE)
             }
             Some(shared) => {
-                s.rays.hand_over(shared.2, slot);
+                self.rays.hand_over(shared.2, slot);
                 shared
             }
             None => match term(tree.kind(), tree.tree.representative(node, set)) {
@@ -201,7 +198,7 @@ impl Scratch {
                 Some((mg, clamped, None)) => (mg, clamped, KNOWN_BLOCKED),
                 Some((mg, clamped, Some(r))) => match known {
                     Known::Visible => (mg, clamped, KNOWN_VISIBLE),
-                    _ => (mg, clamped, s.rays.push(r, slot)),
+                    _ => (mg, clamped, self.rays.push(r, slot)),
                 },
                 None => (Vec3::ZERO, 0.0, NO_RAY),
             },
@@ -222,12 +219,12 @@ impl Scratch {
             pair: n.pair,
             parent,
         };
-        *total += s.value(&c);
-        s.clusters.push(c);
+        *total += self.value(&c);
+        self.clusters.push(c);
         if bound > 0.0 && known != Known::Blocked {
-            s.heap.push(heap_key(bound, slot));
+            self.heap.push(heap_key(bound, slot));
         } else {
-            s.settled.push(slot);
+            self.settled.push(slot);
         }
     }
 
@@ -304,10 +301,7 @@ pub fn select_cut_observed<O: CutObserver>(
         // ([`NO_PARENT`] for a root) would have made, if it is zero for passing through
         // no portal: all its lights are known blocked, which a record must say.
         let left_out = |s: &mut Scratch, t: usize, node: u32, n: &PackedNode, parent: u32| {
-            let kind = trees.by_kind[t]
-                .as_ref()
-                .expect("clusters come from existing trees")
-                .kind();
+            let kind = trees.tree(t).kind();
             if receiver.outside_portals(kind, n) {
                 s.outside.push(Made {
                     tree: t as u8,
@@ -366,9 +360,7 @@ pub fn select_cut_observed<O: CutObserver>(
                 total -= s.value(&parent);
                 s.rays.release(parent.ray);
                 let t = parent.tree as usize;
-                let tree = trees.by_kind[t]
-                    .as_ref()
-                    .expect("clusters come from existing trees");
+                let tree = trees.tree(t);
                 let pair = tree.pair(parent.pair);
                 let b = if pair[0].is_leaf() && pair[1].is_leaf() {
                     [0.0; 2]

@@ -187,4 +187,12 @@ impl<'a> PackedTrees<'a> {
             ],
         }
     }
+
+    /// The tree at `t` in [`LightKind`] order, which a cut's nodes come from: a cut makes
+    /// nodes only of the trees that exist.
+    pub fn tree(&self, t: usize) -> &PackedTree<'a> {
+        self.by_kind[t]
+            .as_ref()
+            .expect("a cut's nodes come from existing trees")
+    }
 }

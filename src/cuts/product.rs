@@ -265,9 +265,7 @@ where
     ) {
         stats.nodes_visited += 1;
         let gtree = &self.gather.trees[gt as usize];
-        let packed = self.lights.by_kind[lt as usize]
-            .as_ref()
-            .expect("pairs come from existing trees");
+        let packed = self.lights.tree(lt as usize);
         let ltree = packed.tree;
         let gn = &gtree.nodes[g as usize];
         let ln = &*at_times(ltree, l, record(packed, light_at), gn.time);
@@ -350,11 +348,6 @@ pub fn select_product_cut<'g>(
     mut term: impl FnMut(u32, LightKind, u32) -> Option<Term>,
     mut trace: impl FnMut(&[ShadowRay], &mut [bool]),
 ) -> (Vec3, CutStats) {
-    let light_tree = |t: u8| {
-        lights.by_kind[t as usize]
-            .as_ref()
-            .expect("pairs come from existing trees")
-    };
     // Each gather cluster's view for the bounds, made the first time a pair needs it (a
     // cluster meets many light clusters).
     let offsets: Vec<usize> = gather
@@ -424,7 +417,7 @@ pub fn select_product_cut<'g>(
                 total -= s.rays.value(parent.ray, parent.estimate);
                 s.rays.release(parent.ray);
                 let gtree: &GatherTree = &gather.trees[parent.gather_tree as usize];
-                let packed = light_tree(parent.light_tree);
+                let packed = lights.tree(parent.light_tree as usize);
                 let gn = &gtree.nodes[parent.gather as usize];
                 let ln = &*at_times(
                     packed.tree,
@@ -494,8 +487,10 @@ pub fn select_product_cut<'g>(
             radiance += s.rays.value(p.ray, p.estimate);
             if s.rays.visible(p.ray) {
                 let gn = &gather.trees[p.gather_tree as usize].nodes[p.gather as usize];
-                stats.clamped +=
-                    p.clamped(gn, &light_tree(p.light_tree).tree.nodes[p.light as usize]);
+                stats.clamped += p.clamped(
+                    gn,
+                    &lights.tree(p.light_tree as usize).tree.nodes[p.light as usize],
+                );
             }
         }
         (radiance, stats)
