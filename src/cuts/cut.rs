@@ -296,6 +296,11 @@ pub fn select_cut_observed<O: CutObserver>(
         s.settled.clear();
         s.rays.clear();
         s.outside.clear();
+        // Each tree's bit of the set in `PackedTree::keeps_first`.
+        let bits = trees
+            .by_kind
+            .each_ref()
+            .map(|t| t.as_ref().map_or(0, |t| t.set_bit(set)));
         let mut total = Vec3::ZERO;
         // Notes the node of bound zero (tree `t`, its packed record `n`) that `parent`
         // ([`NO_PARENT`] for a root) would have made, if it is zero for passing through
@@ -367,17 +372,23 @@ pub fn select_cut_observed<O: CutObserver>(
                 } else {
                     receiver.bound_pair(tree.kind(), pair)
                 };
-                let bounds = [0, 1].map(|k| settle(&pair[k], b[k], &mut stats));
-                let parent_light = tree.tree.representative(parent.node, set);
-                for ((&child, n), bound) in parent.children.iter().zip(pair).zip(bounds) {
-                    let Some(bound) = bound else {
+                let bounds = [
+                    settle(&pair[0], b[0], &mut stats),
+                    settle(&pair[1], b[1], &mut stats),
+                ];
+                // The child that keeps the parent's representative keeps its M * G and ray.
+                let first = tree.keeps_first(parent.pair, bits[t]);
+                let keeps = [first, !first];
+                for k in 0..2 {
+                    let (child, n) = (parent.children[k], &pair[k]);
+                    let Some(bound) = bounds[k] else {
                         if O::RECORDS {
                             left_out(s, t, child, n, heap_slot(top));
                         }
                         continue;
                     };
-                    let shares = tree.tree.representative(child, set) == parent_light;
-                    let shared = shares.then_some((parent.rep_mg, parent.rep_clamped, parent.ray));
+                    let shared =
+                        keeps[k].then_some((parent.rep_mg, parent.rep_clamped, parent.ray));
                     s.visit(
                         trees,
                         observer,

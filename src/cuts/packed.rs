@@ -100,6 +100,12 @@ pub struct PackedTree<'a> {
     pub root: PackedNode,
     /// The children of every cluster, in depth-first order.
     pairs: Vec<[PackedNode; 2]>,
+    /// Per cluster, in the order of `pairs`: bit s set where its representative in set s is
+    /// its first child's (else it is its second's), so that a refinement knows which child
+    /// keeps its representative without looking up three.
+    firsts: Vec<u64>,
+    /// The tree's number of representative sets.
+    sets: usize,
 }
 
 impl<'a> PackedTree<'a> {
@@ -142,12 +148,40 @@ impl<'a> PackedTree<'a> {
                 [pack(a), pack(b)]
             })
             .collect();
+        let sets = tree.sets();
+        let firsts = order
+            .par_iter()
+            .map(|&c| {
+                let [a, _] = tree.nodes[c as usize]
+                    .children
+                    .expect("clusters have children");
+                (0..sets).fold(0u64, |bits, s| {
+                    let first = tree.representative(c, s) == tree.representative(a, s);
+                    bits | (first as u64) << s
+                })
+            })
+            .collect();
         PackedTree {
             tree,
             root_id,
             root: pack(root_id),
             pairs,
+            firsts,
+            sets,
         }
+    }
+
+    /// The bit of representative set `set` (taken modulo the number of sets, as
+    /// [`LightTree::representative`] takes it) for [`keeps_first`](Self::keeps_first).
+    pub fn set_bit(&self, set: usize) -> u32 {
+        (set % self.sets) as u32
+    }
+
+    /// Whether the cluster whose children's records are at `pair` has the representative of
+    /// its first child in the set of bit `bit` ([`set_bit`](Self::set_bit)); else that of
+    /// its second. (The children split its lights, so exactly one of them keeps it.)
+    pub fn keeps_first(&self, pair: u32, bit: u32) -> bool {
+        self.firsts[pair as usize] >> bit & 1 == 1
     }
 
     /// The type of the tree's lights.
@@ -194,5 +228,59 @@ impl<'a> PackedTrees<'a> {
         self.by_kind[t]
             .as_ref()
             .expect("a cut's nodes come from existing trees")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::lights::{LightSet, OmniLight};
+    use crate::sampling::{Rng, Stream};
+
+    #[test]
+    fn keeps_first_names_the_child_with_the_clusters_representative_in_every_set() {
+        let mut rng = Rng::new(5, Stream::Camera, &[]);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+        let mut lights = LightSet::default();
+        for _ in 0..300 {
+            lights.omni.push(OmniLight {
+                position: v() * 10.0,
+                intensity: v() * 1e3,
+            });
+        }
+        let trees = LightTrees::build(&lights, 1, 5);
+        let tree = trees.omni.as_ref().expect("an omni tree");
+        let packed = PackedTree::new(tree, [0.0, 1.0]);
+        let (mut clusters, mut firsts) = (0, 0);
+        let mut stack = vec![(packed.root_id, packed.root)];
+        while let Some((node, record)) = stack.pop() {
+            let Some([a, b]) = tree.nodes[node as usize].children else {
+                continue;
+            };
+            clusters += 1;
+            // Sets past the fifth are taken modulo 5, as the representatives take them.
+            for set in 0..12 {
+                let rep = tree.representative(node, set);
+                let first = packed.keeps_first(record.pair, packed.set_bit(set));
+                let keeper = if first { a } else { b };
+                assert_eq!(
+                    rep,
+                    tree.representative(keeper, set),
+                    "node {node}, set {set}"
+                );
+                firsts += first as usize;
+            }
+            let pair = packed.pair(record.pair);
+            stack.extend([(a, pair[0]), (b, pair[1])]);
+        }
+        assert_eq!(clusters, 299);
+        // Both children keep it in some sets: the bits are not all one way.
+        assert!(
+            firsts > 0 && firsts < clusters * 12,
+            "{firsts} of {}",
+            clusters * 12
+        );
     }
 }

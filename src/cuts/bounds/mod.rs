@@ -210,11 +210,11 @@ pub fn cos_bounds4(
     let len = (hz * hz + (lateral * lateral + lateral_y * lateral_y)).sqrt();
     let c = Vec4::select(len.cmpgt(zero), (hz / len).clamp(-one, one), one);
     // The cone's widening, as in `ConeFrame::cos_bound`, the later cases taking precedence.
-    let angle = Vec4::from_array(cones.map(|k| k.half_angle));
-    let (cos, sin) = (
-        Vec4::from_array(cones.map(|k| k.cos)),
-        Vec4::from_array(cones.map(|k| k.sin)),
-    );
+    // Each lane's field, written out: `cones.map` left a call per lane in the loop.
+    let lanes =
+        |f: fn(&ConeFrame) -> f32| Vec4::new(f(cones[0]), f(cones[1]), f(cones[2]), f(cones[3]));
+    let angle = lanes(|k| k.half_angle);
+    let (cos, sin) = (lanes(|k| k.cos), lanes(|k| k.sin));
     let sin_c = ((one - c) * (one + c)).max(zero).sqrt();
     let widened = ((c * cos + sin_c * sin) * (1.0 + 1e-5)).clamp(zero, one);
     let narrow = (c + angle).clamp(zero, one);
