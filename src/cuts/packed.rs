@@ -137,30 +137,22 @@ impl<'a> PackedTree<'a> {
                 ..PackedNode::new(&node)
             }
         };
+        let sets = tree.sets();
         // In parallel: packing Grand Central's 286,930 nodes (55 MB, most of it the page
         // faults of fresh memory) is a fixed cost of every tile of a render.
-        let pairs = order
+        let (pairs, firsts) = order
             .par_iter()
             .map(|&c| {
                 let [a, b] = tree.nodes[c as usize]
                     .children
                     .expect("clusters have children");
-                [pack(a), pack(b)]
-            })
-            .collect();
-        let sets = tree.sets();
-        let firsts = order
-            .par_iter()
-            .map(|&c| {
-                let [a, _] = tree.nodes[c as usize]
-                    .children
-                    .expect("clusters have children");
-                (0..sets).fold(0u64, |bits, s| {
+                let firsts = (0..sets).fold(0u64, |bits, s| {
                     let first = tree.representative(c, s) == tree.representative(a, s);
                     bits | (first as u64) << s
-                })
+                });
+                ([pack(a), pack(b)], firsts)
             })
-            .collect();
+            .unzip();
         PackedTree {
             tree,
             root_id,
