@@ -102,10 +102,8 @@ pub struct PackedTree<'a> {
     pairs: Vec<[PackedNode; 2]>,
     /// Per cluster, in the order of `pairs`: bit s set where its representative in set s is
     /// its first child's (else it is its second's), so that a refinement knows which child
-    /// keeps its representative without looking up three.
+    /// keeps its representative without looking up three representatives.
     firsts: Vec<u64>,
-    /// The tree's number of representative sets.
-    sets: usize,
 }
 
 impl<'a> PackedTree<'a> {
@@ -159,14 +157,13 @@ impl<'a> PackedTree<'a> {
             root: pack(root_id),
             pairs,
             firsts,
-            sets,
         }
     }
 
     /// The bit of representative set `set` (taken modulo the number of sets, as
     /// [`LightTree::representative`] takes it) for [`keeps_first`](Self::keeps_first).
     pub fn set_bit(&self, set: usize) -> u32 {
-        (set % self.sets) as u32
+        (set % self.tree.sets()) as u32
     }
 
     /// Whether the cluster whose children's records are at `pair` has the representative of
